@@ -62,6 +62,7 @@ humanoid:            # Sec. 4.2, simulated in DART (the paper used ODE)
   trials: 3000       # passes the paper's trial 2922
   progress_every: 100
   checkpoint_every: 20
+  backend: numba           # compiled learner (numpy: the plain reference implementation)
   env:
     dt: 0.01                 # Delta t = 0.01 s
     physics_dt: 0.002        # DART step; 5 per control step

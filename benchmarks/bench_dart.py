@@ -17,7 +17,7 @@ import argparse
 import itertools
 import time
 
-from gsbfn.tasks.humanoid.env import HumanoidParams, HumanoidStandUpEnv, stand_up_actions
+from gsbfn.tasks.humanoid.env import HumanoidParams, HumanoidStandUpEnv, _command, stand_up_actions
 
 
 def bare_dart_us(params: HumanoidParams) -> float:
@@ -29,7 +29,7 @@ def bare_dart_us(params: HumanoidParams) -> float:
     world, robot, cmd, idx = env._world, env._robot, env._cmd, env._cmd_idx
     total = 0.0
     for a in actions:
-        cmd[idx] = a[env._act_rep] * scale
+        _command(a, params.u_max, scale, idx, cmd)
         robot.setCommands(cmd)
         t0 = time.perf_counter()
         for _ in range(n_sub):

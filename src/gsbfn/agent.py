@@ -66,6 +66,9 @@ class ActorCritic:
         self.critic.reset_trial_traces(self.p.reset_activation_trace)
         self.critic.features(s0, self.f_critic)
 
+    def end_trial(self):
+        """A trial is over (nothing to do here: the reference keeps every count current)."""
+
     # ------------------------------------------------------------------ per step
     def act(self, s: np.ndarray, noise: np.ndarray) -> np.ndarray:
         """u_j(t) = u_j^max g(sum_i omega_ij b_i(s(t)) + n_j(t)); returns a reused array."""

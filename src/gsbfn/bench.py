@@ -205,9 +205,7 @@ from pathlib import Path
 import gsbfn.train as T
 from gsbfn import config as C, kernels as K
 backend, out, trials = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
-if backend != "numpy":
-    T.run_trial = lambda *a, **k: K.run_maze_trial_fast(*a, **k, backend=backend)
-cfg = C.resolve({})
+cfg = C.resolve({"maze": {"backend": backend}})
 T.train("maze", "ae", 1, out.with_name(out.name + "-warm-up"), cfg, trials=1, progress=None, record=True)
 t0 = time.perf_counter()
 run = T.train("maze", "ae", 1, out, cfg, trials=trials, progress=None, record=True)

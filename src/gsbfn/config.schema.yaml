@@ -307,6 +307,14 @@ properties:
         default: 3000
       progress_every: {description: Print a progress line every this many trials., type: integer, minimum: 1, default: 100}
       checkpoint_every: {description: Save the run's whole state every this many trials (a killed run resumes there)., type: integer, minimum: 1, default: 20}
+      backend:
+        description: >
+          The learner's implementation; DART steps the robot in every case. numba: the compiled
+          learner of kernels.py (a unit enters the sums where a_i >= e^-36 max_k a_k);
+          numba-full: compiled, every unit in every sum; numpy: the plain reference. The same
+          math, not the same last bits: runs of different backends drift apart.
+        enum: [numba, numba-full, numpy]
+        default: numba
       env:
         type: object
         additionalProperties: false

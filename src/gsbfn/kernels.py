@@ -50,7 +50,7 @@ from numba import njit
 from numba.core import types
 from numba.extending import intrinsic
 
-from .network import GSBFN
+from .network import GSBFN, UnitCapError
 from .tasks.maze import CLEARANCE, END_TOLERANCE, ContinuousMaze, all_walls
 
 BACKENDS = ("numpy", "numba", "numba-full")
@@ -68,7 +68,8 @@ ALL_ROWS_AT = 0.5
 """The trace updates loop over all rows once this fraction of them is active (same result)."""
 
 # Status codes of maze_trial.
-DONE, STEP_LIMIT, NEED_ROOM, EVENTS_FULL, UNIT_CAP, BAD_STATE, BAD_TD = range(7)
+DONE, STEP_LIMIT, NEED_ROOM, EVENTS_FULL, UNIT_CAP, BAD_STATE, BAD_TD, GOING = range(8)
+# (GOING: a step's learning went through; internal to the kernels)
 
 # Indices into the per-trial state arrays passed to maze_trial.
 TF_X, TF_Y, TF_RET, TF_DIST, TF_DELTA, TF_VALUE = range(6)  # trial_f (float64)
@@ -726,6 +727,89 @@ def _allocation_due(net, con, h_abs, a_max):
     return due
 
 
+@njit(cache=True, inline="always")
+def _act(ag, actor, actor_c, actor_ix, fa, s, n_row, u):
+    """u_j = u_j^max g(sum_i omega_ij b_i(s) + n_j), g(x) = tanh(x / 2), with the actor's
+    features of s written to fa.                                                      Eq. (1)"""
+    features(actor, actor_c, actor_ix, fa, s)
+    for j in range(u.shape[0]):
+        u[j] = math.tanh((output(actor.w, fa, j) + n_row[j]) * 0.5) * ag.u_max[j]
+
+
+@njit(cache=True)
+def _learn(ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc, fcn, s, s_next, r,
+           terminated, refresh_next, n_row, t, trial_f, trial_i, counts, ev_i, ev_f, ev_n):
+    """agent.learn for step t: s(t) -> s_next under the noise n_row, with fa and fc the actor's
+    and the critic's features of s(t). The TD error (Eqs. 2-3), the actor and critic updates
+    (Eqs. 4-6), AE-GSBFN's traces and elimination (Eqs. 12-13), allocation (Eqs. 10-11). Leaves
+    the critic's features of s_next in fcn (recomputed after a change of the critic's units if
+    refresh_next), delta and V(s(t)) in trial_f. The caller has made room for one unit per
+    network and for the events. Returns GOING, UNIT_CAP (trial_i[TI_AUX]: the network) or BAD_TD."""
+    # ---- TD error, Eqs. (2)-(3)
+    v_t = output(critic.w, fc, 0) if fc.kept[0] else 0.0  # V(s(t))                  Eq. (3)
+    if terminated and ag.terminal_zero:
+        v_next = 0.0
+    else:
+        features(critic, critic_c, critic_ix, fcn, s_next)
+        v_next = output(critic.w, fcn, 0) if critic.state[NS_N] else 0.0
+    delta = r + ag.gamma * v_next - v_t  # Eq. (2)
+    trial_f[TF_DELTA], trial_f[TF_VALUE] = delta, v_t
+    # ---- actor: omega_ij += beta delta n_j b_i(s(t))                                Eq. (4)
+    bd = ag.beta * delta
+    k = n_row.shape[0]
+    for jj in range(fa.kept[0]):
+        i = fa.rows[jj]
+        for j in range(k):
+            actor.w[i, j] += (fa.b[i] * n_row[j]) * bd
+    # ---- critic: e_i <- gamma lambda e_i + b_i (Eq. 6); v_i += alpha delta e_i (Eq. 5)
+    gl = ag.gamma * ag.lam
+    ad = ag.alpha * delta
+    join_active(critic_ix, fc)
+    e, w_c, b_c, act = critic.e, critic.w, fc.b, critic_ix.act
+    if visit_all_rows(critic, critic_c, critic_ix):
+        for i in range(critic.state[NS_N]):
+            _critic_row(e, w_c, b_c, i, gl, ad)
+    else:
+        for j in range(critic_ix.meta[0]):  # every row with e_i != 0 or b_i != 0
+            _critic_row(e, w_c, b_c, act[j], gl, ad)
+    if actor_c.eliminate:
+        join_active(actor_ix, fa)
+    # ---- AE-GSBFN: traces and elimination (Eqs. 12-13). Eliminating resets eta to
+    # 0 <= T_add, so that network cannot also allocate in this step.
+    rem_a = _eliminate(actor, actor_c, actor_ix, fa, s, t, ACTOR, ev_i, ev_f, ev_n)
+    rem_c = _eliminate(critic, critic_c, critic_ix, fc, s, t, CRITIC, ev_i, ev_f, ev_n)
+    # ---- allocation (Eqs. 10-11): h = delta n_j at the actor (largest |h|), delta at
+    # the critic; a_max of s(t) from before any removal
+    n_abs = 0.0
+    for j in range(k):
+        n_abs = max(n_abs, abs(n_row[j]))
+    h_actor = abs(delta) * n_abs
+    add_a = _allocation_due(actor, actor_c, h_actor, fa.scal[0])
+    add_c = _allocation_due(critic, critic_c, abs(delta), fc.scal[0])
+    if add_a:
+        row = allocate(actor, actor_c, actor_ix, s)
+        if row < 0:
+            trial_i[TI_AUX] = ACTOR
+            return UNIT_CAP
+        _record(ev_i, ev_f, ev_n, t, ACTOR, ALLOCATE, actor.ids[row], s, h_actor, fa.scal[0])
+    if add_c:
+        row = allocate(critic, critic_c, critic_ix, s)
+        if row < 0:
+            trial_i[TI_AUX] = CRITIC
+            return UNIT_CAP
+        _record(ev_i, ev_f, ev_n, t, CRITIC, ALLOCATE, critic.ids[row], s, abs(delta), fc.scal[0])
+    if not math.isfinite(delta):
+        return BAD_TD
+    counts[0] += add_a
+    counts[1] += add_c
+    counts[2] += rem_a
+    counts[3] += rem_c
+    if (rem_c or add_c) and refresh_next:
+        clear_features(fcn)  # the critic's units changed: features of s(t+dt) again
+        features(critic, critic_c, critic_ix, fcn, s_next)
+    return GOING
+
+
 @njit(cache=True, _nrt=False)  # no reference counting: every array belongs to the caller
 def maze_trial(maze, ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc0, fc1,
                noise, learn, t_stop, path, rewards, trial_f, trial_i, counts, ev_i, ev_f, ev_n, work):
@@ -751,10 +835,10 @@ def maze_trial(maze, ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_
         return DONE
     s = work[0:2]
     s_next = work[2:4]
+    u = work[4:6]
     s[0], s[1] = trial_f[TF_X], trial_f[TF_Y]
     ret = trial_f[TF_RET]
     dist = trial_f[TF_DIST]
-    delta, v_t = trial_f[TF_DELTA], trial_f[TF_VALUE]
     t = trial_i[TI_T]
     if not (grid_build(actor, actor_ix) and grid_build(critic, critic_ix)):
         return NEED_ROOM
@@ -775,14 +859,11 @@ def maze_trial(maze, ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_
             if ev_n[0] + actor.state[NS_N] + critic.state[NS_N] + 2 > ev_i.shape[0]:
                 status = EVENTS_FULL
                 break
-        # ---- act: u_j = u_j^max g(sum_i omega_ij b_i(s) + n_j), g(x) = tanh(x / 2)   Eq. (1)
-        features(actor, actor_c, actor_ix, fa, s)
-        n0, n1 = noise[t, 0], noise[t, 1]
-        u0 = math.tanh((output(actor.w, fa, 0) + n0) * 0.5) * ag.u_max[0]
-        u1 = math.tanh((output(actor.w, fa, 1) + n1) * 0.5) * ag.u_max[1]
+        # ---- act (Eq. 1)
+        _act(ag, actor, actor_c, actor_ix, fa, s, noise[t], u)
         # ---- the maze: ContinuousMaze.step
-        dx = _clip(u0, maze.u_max) * maze.dt
-        dy = _clip(u1, maze.u_max) * maze.dt
+        dx = _clip(u[0], maze.u_max) * maze.dt
+        dy = _clip(u[1], maze.u_max) * maze.dt
         s_next[0], s_next[1] = move(maze.walls, maze.slide, s[0], s[1], dx, dy)
         dist = hypot(maze.goal_x - s_next[0], maze.goal_y - s_next[1])
         r = maze.sign * dist  # Eq. (14)
@@ -792,67 +873,12 @@ def maze_trial(maze, ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_
             status = BAD_STATE
             break
         if learn:
-            # ---- TD error, Eqs. (2)-(3)
-            v_t = output(critic.w, fc, 0) if fc.kept[0] else 0.0  # V(s(t))          Eq. (3)
-            if terminated and ag.terminal_zero:
-                v_next = 0.0
-            else:
-                features(critic, critic_c, critic_ix, fcn, s_next)
-                v_next = output(critic.w, fcn, 0) if critic.state[NS_N] else 0.0
-            delta = r + ag.gamma * v_next - v_t  # Eq. (2)
-            # ---- actor: omega_ij += beta delta n_j b_i(s(t))                        Eq. (4)
-            bd = ag.beta * delta
-            for j in range(fa.kept[0]):
-                i = fa.rows[j]
-                actor.w[i, 0] += (fa.b[i] * n0) * bd
-                actor.w[i, 1] += (fa.b[i] * n1) * bd
-            # ---- critic: e_i <- gamma lambda e_i + b_i (Eq. 6); v_i += alpha delta e_i (Eq. 5)
-            gl = ag.gamma * ag.lam
-            ad = ag.alpha * delta
-            join_active(critic_ix, fc)
-            e, w_c, b_c, act = critic.e, critic.w, fc.b, critic_ix.act
-            if visit_all_rows(critic, critic_c, critic_ix):
-                for i in range(critic.state[NS_N]):
-                    _critic_row(e, w_c, b_c, i, gl, ad)
-            else:
-                for j in range(critic_ix.meta[0]):  # every row with e_i != 0 or b_i != 0
-                    _critic_row(e, w_c, b_c, act[j], gl, ad)
-            if actor_c.eliminate:
-                join_active(actor_ix, fa)
-            # ---- AE-GSBFN: traces and elimination (Eqs. 12-13). Eliminating resets eta to
-            # 0 <= T_add, so that network cannot also allocate in this step.
-            rem_a = _eliminate(actor, actor_c, actor_ix, fa, s, t, ACTOR, ev_i, ev_f, ev_n)
-            rem_c = _eliminate(critic, critic_c, critic_ix, fc, s, t, CRITIC, ev_i, ev_f, ev_n)
-            # ---- allocation (Eqs. 10-11): h = delta n_j at the actor (largest |h|), delta at
-            # the critic; a_max of s(t) from before any removal
-            h_actor = abs(delta) * max(abs(n0), abs(n1))
-            add_a = _allocation_due(actor, actor_c, h_actor, fa.scal[0])
-            add_c = _allocation_due(critic, critic_c, abs(delta), fc.scal[0])
-            if add_a:
-                row = allocate(actor, actor_c, actor_ix, s)
-                if row < 0:
-                    trial_i[TI_AUX] = ACTOR
-                    status = UNIT_CAP
-                    break
-                _record(ev_i, ev_f, ev_n, t, ACTOR, ALLOCATE, actor.ids[row], s, h_actor, fa.scal[0])
-            if add_c:
-                row = allocate(critic, critic_c, critic_ix, s)
-                if row < 0:
-                    trial_i[TI_AUX] = CRITIC
-                    status = UNIT_CAP
-                    break
-                _record(ev_i, ev_f, ev_n, t, CRITIC, ALLOCATE, critic.ids[row], s, abs(delta), fc.scal[0])
-            if not math.isfinite(delta):
-                status = BAD_TD
+            # ---- Eqs. (2)-(13); then s(t+dt) becomes s(t): swap the critic's buffers
+            status = _learn(ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc, fcn, s, s_next,
+                            r, terminated, not (terminated or truncated), noise[t], t, trial_f, trial_i,
+                            counts, ev_i, ev_f, ev_n)
+            if status != GOING:
                 break
-            counts[0] += add_a
-            counts[1] += add_c
-            counts[2] += rem_a
-            counts[3] += rem_c
-            if (rem_c or add_c) and not (terminated or truncated):
-                clear_features(fcn)  # the critic's units changed: features of s(t+dt) again
-                features(critic, critic_c, critic_ix, fcn, s_next)
-            # s(t+dt) becomes s(t): swap the critic's buffers
             clear_features(fc)
             fc, fcn = fcn, fc
         clear_features(fa)
@@ -873,9 +899,58 @@ def maze_trial(maze, ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_
     trial_f[TF_X], trial_f[TF_Y] = s[0], s[1]
     trial_f[TF_RET] = ret
     trial_f[TF_DIST] = dist
-    trial_f[TF_DELTA], trial_f[TF_VALUE] = delta, v_t
     trial_i[TI_T] = t
     return status
+
+
+# ====================================================================== a learner for any env
+# Tasks whose environment runs outside the compiled code (the humanoid: DART) call the learner
+# once or twice per control step: learner_act at s(t), learner_learn after the env's step. Ages
+# and active rows live in the NetIndex from learner_begin to learner_end (one trial).
+@njit(cache=True, _nrt=False)
+def learner_begin(actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc, s, with_actor):
+    """A trial's start (and its resumption after a network grew): active rows and ages of both
+    networks, the critic's features of s into fc and, with_actor, the actor's into fa."""
+    activity_begin(actor, actor_ix)
+    activity_begin(critic, critic_ix)
+    features(critic, critic_c, critic_ix, fc, s)
+    if with_actor:
+        features(actor, actor_c, actor_ix, fa, s)
+
+
+@njit(cache=True, _nrt=False)
+def learner_act(ag, actor, actor_c, actor_ix, fa, s, n_row, u):
+    """agent.act: u(t) at s(t) under the noise n_row into u (Eq. 1); fa becomes the actor's
+    features of s(t), which learner_learn uses."""
+    clear_features(fa)
+    _act(ag, actor, actor_c, actor_ix, fa, s, n_row, u)
+
+
+@njit(cache=True, _nrt=False)
+def learner_learn(ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc, fcn, s, s_next, r,
+                  terminated, n_row, t, trial_f, trial_i, counts, ev_i, ev_f, ev_n):
+    """agent.learn for step t (see _learn). Returns GOING (fcn then holds the critic's features
+    of s_next and fc is zeroed: the caller swaps them), NEED_ROOM or EVENTS_FULL (nothing done:
+    grow, learner_begin again, call again), UNIT_CAP or BAD_TD."""
+    if needs_room(actor, actor_c, actor_ix, s) or needs_room(critic, critic_c, critic_ix, s):
+        return NEED_ROOM
+    if ev_n[0] + actor.state[NS_N] + critic.state[NS_N] + 2 > ev_i.shape[0]:
+        return EVENTS_FULL
+    status = _learn(ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc, fcn, s, s_next, r,
+                    terminated, True, n_row, t, trial_f, trial_i, counts, ev_i, ev_f, ev_n)
+    if status == GOING:
+        clear_features(fc)
+    return status
+
+
+@njit(cache=True, _nrt=False)
+def learner_end(actor, actor_ix, fa, critic, critic_ix, fc, fcn):
+    """A trial's end (or a pause to grow): the ages back into tau, the feature buffers zeroed."""
+    clear_features(fa)
+    clear_features(fc)
+    clear_features(fcn)
+    activity_end(actor, actor_ix)
+    activity_end(critic, critic_ix)
 
 
 # ====================================================================== Python side
@@ -907,10 +982,12 @@ def grid_geometry(arena, m, cut: float) -> tuple[np.ndarray, np.ndarray]:
 class NetSide:
     """The kernels' view of one reference GSBFN and its buffers (resized when the network grew)."""
 
-    def __init__(self, net: GSBFN, arena, use_grid: bool):
+    def __init__(self, net: GSBFN, arena, use_grid: bool, cut: float | None = None):
         self.net = net
         use_grid = use_grid and net.dim == 2
-        self.const = _net_const(net, CUTOFF_LOG if use_grid else FULL_CUTOFF_LOG)
+        if cut is None:
+            cut = CUTOFF_LOG if use_grid else FULL_CUTOFF_LOG
+        self.const = _net_const(net, cut)
         self.state = np.zeros(3, dtype=np.int64)
         self.meta = np.zeros(2, dtype=np.int64)
         if use_grid:
@@ -965,6 +1042,22 @@ class NetSide:
             self._cells(max(int(self.dims[3]), 2 * slots))
 
 
+def decode_events(ev_i: np.ndarray, ev_f: np.ndarray, n: int, dim: int) -> list[tuple]:
+    """The first n events of the kernels' buffers as (step, network, kind, unit id, centre,
+    detail) tuples, like TrialResult.events (the details worded as agent.learn words them)."""
+    out = []
+    for k in range(n):
+        t, net, kind, uid = (int(v) for v in ev_i[k])
+        centre = ev_f[k, :dim].copy()
+        name = "actor" if net == ACTOR else "critic"
+        if kind == ALLOCATE:
+            h, a_max = float(ev_f[k, dim]), float(ev_f[k, dim + 1])
+            out.append((t, name, "allocate", uid, centre, f"|h|={h:.3g}, max a={a_max:.3g}"))
+        else:
+            out.append((t, name, "eliminate", uid, centre, "eps>eps_max and tau>T_erase"))
+    return out
+
+
 class _DirectCall:
     """Calls one compiled overload of a numba function directly after the first call.
 
@@ -1013,7 +1106,7 @@ class MazeSession:
         self.path = np.zeros((p.max_steps + 1, 2))
         self.rewards = np.zeros(p.max_steps)
         self.zero_noise = np.zeros((p.max_steps, agent.k))
-        self.work = np.zeros(4)
+        self.work = np.zeros(6)  # s, s_next, u
         self._kernel = _DirectCall(maze_trial)
 
     def start(self, s0: np.ndarray):
@@ -1046,18 +1139,7 @@ class MazeSession:
         return status, self._events()
 
     def _events(self) -> list[tuple]:
-        out = []
-        d = self.dim
-        for k in range(int(self.ev_n[0])):
-            t, net, kind, uid = (int(v) for v in self.ev_i[k])
-            centre = self.ev_f[k, :d].copy()
-            name = "actor" if net == ACTOR else "critic"
-            if kind == ALLOCATE:
-                h, a_max = float(self.ev_f[k, d]), float(self.ev_f[k, d + 1])
-                out.append((t, name, "allocate", uid, centre, f"|h|={h:.3g}, max a={a_max:.3g}"))
-            else:
-                out.append((t, name, "eliminate", uid, centre, "eps>eps_max and tau>T_erase"))
-        return out
+        return decode_events(self.ev_i, self.ev_f, int(self.ev_n[0]), self.dim)
 
     @property
     def done(self) -> bool:
@@ -1099,6 +1181,116 @@ class MazeSession:
         raise NumericalFault(f"trial {trial}, step {t}: the critic's TD error is {delta} (V(s) = {v})")
 
 
+class CompiledActorCritic:
+    """An ActorCritic's per-trial and per-step methods (begin_trial, act, learn, end_trial) on
+    the compiled kernels, working on the reference object's own arrays; what train.run_trial
+    drives for a task whose environment is not compiled (the humanoid). Without a grid (the
+    state is not 2-D), every unit is scanned; with backend "numba" a unit enters the sums only
+    where a_i >= e^-CUTOFF_LOG max_k a_k (as in the maze), with "numba-full" wherever a_i / max_k a_k
+    does not underflow. The network's n, next_id and eta are synchronised at end_trial (and
+    before any growth or error)."""
+
+    def __init__(self, agent, backend: str = "numba"):
+        self.agent, self.backend = agent, backend
+        self.p, self.k = agent.p, agent.k
+        ap = agent.p
+        self.agent_c = AgentConst(float(ap.gamma), float(ap.beta), float(ap.alpha), float(ap.lam),
+                                  np.ascontiguousarray(agent.u_max, dtype=np.float64), bool(ap.terminal_value_zero))
+        self.actor = NetSide(agent.actor, None, False, CUTOFF_LOG if backend == "numba" else FULL_CUTOFF_LOG)
+        self.critic = NetSide(agent.critic, None, False, CUTOFF_LOG if backend == "numba" else FULL_CUTOFF_LOG)
+        self.dim = agent.actor.dim
+        self.trial_f = np.zeros(6)
+        self.trial_i = np.zeros(4, dtype=np.int64)
+        self.counts = np.zeros(4, dtype=np.int64)
+        self.ev_i = np.zeros((0, 4), dtype=np.int64)
+        self.ev_f = np.zeros((0, self.dim + 2))
+        self.ev_n = np.zeros(1, dtype=np.int64)
+        self.u = np.zeros(self.k)
+        self.n_row = np.zeros(self.k)
+        self._begin = _DirectCall(learner_begin)
+        self._act = _DirectCall(learner_act)
+        self._learn = _DirectCall(learner_learn)
+        self._end = _DirectCall(learner_end)
+        self._t = 0
+        self.last_delta = 0.0
+        self.last_value = 0.0
+
+    def _views(self):
+        self._a_arr, self._a_ix, self._fa, _ = self.actor.views()
+        self._c_arr, self._c_ix, self._fc, self._fcn = self.critic.views()
+
+    def _call_begin(self, s: np.ndarray, with_actor: bool):
+        self._views()
+        self._begin(self._a_arr, self.actor.const, self._a_ix, self._fa, self._c_arr, self.critic.const,
+                    self._c_ix, self._fc, s, with_actor)
+
+    def _call_end(self):
+        self._end(self._a_arr, self._a_ix, self._fa, self._c_arr, self._c_ix, self._fc, self._fcn)
+        self.actor.write_back()
+        self.critic.write_back()
+
+    def begin_trial(self, s0: np.ndarray):
+        """agent.begin_trial: traces restart; the critic's features of s0."""
+        self.agent.actor.reset_trial_traces(self.p.reset_activation_trace)
+        self.agent.critic.reset_trial_traces(self.p.reset_activation_trace)
+        self._t = 0
+        self._call_begin(np.ascontiguousarray(s0, dtype=np.float64), False)
+
+    def act(self, s: np.ndarray, noise: np.ndarray) -> np.ndarray:
+        """agent.act: u(t) (a reused array)."""
+        self.n_row[:] = noise
+        self._act(self.agent_c, self._a_arr, self.actor.const, self._a_ix, self._fa, s, self.n_row, self.u)
+        return self.u
+
+    def learn(self, s: np.ndarray, r: float, s_next: np.ndarray, terminated: bool) -> list | tuple:
+        """agent.learn: this step's events as (network, kind, unit id, centre, detail) tuples."""
+        while True:
+            status = self._learn(self.agent_c, self._a_arr, self.actor.const, self._a_ix, self._fa,
+                                 self._c_arr, self.critic.const, self._c_ix, self._fc, self._fcn, s, s_next,
+                                 float(r), bool(terminated), self.n_row, self._t, self.trial_f, self.trial_i,
+                                 self.counts, self.ev_i, self.ev_f, self.ev_n)
+            if status == GOING or status == BAD_TD:
+                break
+            self._call_end()  # pause: grow, then go on at the same step
+            if status == NEED_ROOM:
+                self.actor.make_room()
+                self.critic.make_room()
+            elif status == EVENTS_FULL:
+                room = 2 * (self.agent.actor.n + self.agent.critic.n + 2) + 256
+                self.ev_i = np.zeros((room, 4), dtype=np.int64)
+                self.ev_f = np.zeros((room, self.dim + 2))
+            elif status == UNIT_CAP:
+                net = self.agent.actor if self.trial_i[TI_AUX] == ACTOR else self.agent.critic
+                raise UnitCapError(f"{net.name}: more than max_units={net.params.max_units} units")
+            self._call_begin(s, True)
+        self.last_delta, self.last_value = float(self.trial_f[TF_DELTA]), float(self.trial_f[TF_VALUE])
+        self._t += 1
+        if status == BAD_TD:
+            self._call_end()
+            return ()
+        self._fc, self._fcn = self._fcn, self._fc  # s(t+dt) becomes s(t)
+        if not self.ev_n[0]:
+            return ()
+        events = [ev[1:] for ev in decode_events(self.ev_i, self.ev_f, int(self.ev_n[0]), self.dim)]
+        self.ev_n[0] = 0
+        return events
+
+    def end_trial(self):
+        """Ages, n, next_id and eta back into the networks (before the trainer reads them)."""
+        self._call_end()
+
+
+def compiled_agent(agent, backend: str = "numba") -> CompiledActorCritic:
+    """The agent's compiled twin for this backend (made on first use, then reused)."""
+    ses = _STEPPERS.get(agent)
+    if ses is None or ses.backend != backend:
+        ses = _STEPPERS[agent] = CompiledActorCritic(agent, backend)
+    return ses
+
+
+_STEPPERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
 _SESSIONS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
@@ -1131,6 +1323,18 @@ def fast_path_applies(task, agent) -> bool:
     """The compiled trial covers the 2-D maze with a 2-D action (anything else: the reference)."""
     return (getattr(task, "name", None) == "maze" and isinstance(task.env, ContinuousMaze)
             and agent.k == 2 and agent.actor.dim == 2)
+
+
+def run_trial_fast(task, agent, noise: np.ndarray | None, learn: bool, trial: int = 0, backend: str = "numba"):
+    """`train.run_trial` on the compiled kernels: the maze's whole trial in one compiled call
+    (run_maze_trial_fast), any other task's learner per step (CompiledActorCritic)."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend={backend!r}; allowed: {', '.join(BACKENDS)}")
+    if backend == "numpy":
+        return _reference_run_trial()(task, agent, noise, learn, trial=trial)
+    if fast_path_applies(task, agent):
+        return run_maze_trial_fast(task, agent, noise, learn, trial=trial, backend=backend)
+    return _reference_run_trial()(task, compiled_agent(agent, backend), noise, learn, trial=trial)
 
 
 def run_maze_trial_fast(task, agent, noise: np.ndarray | None, learn: bool, trial: int = 0,

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import functools
 import io
 import json
+import math
 import pickle
 import sys
 import time
@@ -63,15 +65,22 @@ class Task:
     dt: float
     cfg: dict
 
-    def pose(self, obs: np.ndarray) -> np.ndarray:
-        """What a recording shows of the agent: the maze position, or the robot's pose."""
-        return self.env.pose() if self.name == "humanoid" else obs
+    def pose(self, obs: np.ndarray, out: np.ndarray) -> None:
+        """What a recording shows of the agent, into out: the maze position, or the robot's pose."""
+        if self.name == "humanoid":
+            self.env.pose(out=out)
+        else:
+            out[:] = obs
+
+    def pose_size(self, obs: np.ndarray) -> int:
+        return len(self.env.pose()) if self.name == "humanoid" else len(obs)
 
     def check(self, obs: np.ndarray, pose: np.ndarray, trial: int, step: int):
-        """Stop when the simulated state stops making sense (NaN, or a robot thrown away)."""
-        if not np.isfinite(obs).all():
+        """Stop when the simulated state stops making sense (NaN, or a robot thrown away).
+        (A finite sum is the cheap test of a finite state; only a suspect one is looked at.)"""
+        if not math.isfinite(obs.sum()) and not np.isfinite(obs).all():
             raise NumericalFault(f"trial {trial}, step {step}: the {self.name} returned a non-finite state {obs}")
-        if self.name == "humanoid" and not (np.abs(pose[[3, 7, 11]]) < 5.0).all():
+        if self.name == "humanoid" and not max(abs(pose[3]), abs(pose[7]), abs(pose[11])) < 5.0:
             raise NumericalFault(f"trial {trial}, step {step}: the simulation diverged (the trunk is at "
                                  f"{pose[[3, 7, 11]]} m)")
 
@@ -97,7 +106,8 @@ def make_task(task: str, cfg: dict) -> Task:
     if task == "humanoid":
         from .tasks.humanoid.env import HumanoidStandUpEnv
 
-        p = C.humanoid_params(cfg["humanoid"])
+        # The learner never reads the sole pressures or the gyro: leave them out of info.
+        p = dataclasses.replace(C.humanoid_params(cfg["humanoid"]), info_sensors=False)
         return Task(task, HumanoidStandUpEnv(p), (p.u_max,) * 3, p.dt, cfg[task])
     raise C.ConfigError(f"task {task!r}; allowed: {', '.join(C.TASKS)}")
 
@@ -137,9 +147,8 @@ def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: b
     env = task.env
     s, _ = env.reset()
     max_steps = env.max_episode_steps
-    first = task.pose(s)
-    path = np.empty((max_steps + 1, len(first)))
-    path[0] = first
+    path = np.empty((max_steps + 1, task.pose_size(s)))
+    task.pose(s, path[0])
     rewards = np.empty(max_steps)
     agent.begin_trial(s)
     zero = np.zeros(agent.k)
@@ -152,7 +161,7 @@ def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: b
         ret += r
         rewards[t] = r
         steps = t + 1
-        path[steps] = task.pose(s_next)
+        task.pose(s_next, path[steps])
         task.check(s_next, path[steps], trial, t)
         y = info.get("y")
         if y is not None and y > max_y:
@@ -162,7 +171,7 @@ def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: b
                 step_events = agent.learn(s, r, s_next, terminated)
             except UnitCapError as exc:
                 raise NumericalFault(f"trial {trial}, step {t}: {exc}") from None
-            if not np.isfinite(agent.last_delta):
+            if not math.isfinite(agent.last_delta):
                 raise NumericalFault(f"trial {trial}, step {t}: the critic's TD error is {agent.last_delta} "
                                      f"(V(s) = {agent.last_value})")
             for ev in step_events:
@@ -172,19 +181,21 @@ def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: b
         if terminated or truncated:
             success = bool(info.get("success", False))
             break
+    agent.end_trial()
     return TrialResult(steps, ret, success, info, float(max_y) if np.isfinite(max_y) else np.nan, counts,
                        path[: steps + 1], rewards[:steps], events)
 
 
 def trial_runner(task_cfg: dict):
-    """run_trial, or the compiled maze trial of kernels.py when the task's `backend` asks for it
-    (the same math; not the same last bits, so runs of different backends drift apart)."""
+    """run_trial, or its compiled twin when the task's `backend` asks for it: the maze's whole
+    trial in one compiled loop, the humanoid's learner compiled around DART (the same math; not
+    the same last bits, so runs of different backends drift apart)."""
     backend = task_cfg.get("backend", "numpy")
     if backend == "numpy":
         return run_trial
-    from .kernels import run_maze_trial_fast
+    from .kernels import run_trial_fast
 
-    return functools.partial(run_maze_trial_fast, backend=backend)
+    return functools.partial(run_trial_fast, backend=backend)
 
 
 def check_networks(agent: ActorCritic, trial: int):

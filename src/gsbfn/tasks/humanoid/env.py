@@ -9,6 +9,7 @@ from typing import Any
 import dartpy as dart
 import gymnasium as gym
 import numpy as np
+from numba import njit
 
 from . import model
 
@@ -76,6 +77,11 @@ class HumanoidParams:
 
     collision_detector: str = "fcl"
     """DART collision detector: "fcl", "dart", "bullet" or "ode"."""
+
+    info_sensors: bool = True
+    """Put the sole pressures and the gyro (``foot_pressure``, ``breast_rate``) into every
+    step's ``info``. Nothing the learner sees depends on them; training turns them off, which
+    saves the foot transforms and the per-contact force arithmetic (~25 µs per control step)."""
 
     success_tol: float = 0.02
     """Success needs |y - l_stand| <= success_tol [m] at t_total (plus: not fallen, both feet
@@ -249,12 +255,13 @@ class HumanoidStandUpEnv(gym.Env):
         idx = {n: i for i, n in enumerate(dof_names)}
         # Command slots in action order, each joint pair left then right.
         self._cmd_idx = np.array([idx[f"{s}_{j}"] for j in _DRIVEN for s in "lr"])
-        self._act_rep = np.repeat(np.arange(3), 2)
         self._obs_l = np.array([idx[f"l_{j}"] for j in _DRIVEN])
         self._obs_r = np.array([idx[f"r_{j}"] for j in _DRIVEN])
         self._joint_idx = np.array([idx[n] for n in model.JOINT_NAMES])  # for pose()
         self._cmd = np.zeros(robot.getNumDofs())
         self._trunk = robot.getBodyNode("trunk")
+        assert robot.getRootBodyNode().getName() == "trunk"  # _observe reads it off the free joint
+        self._trunk_pose = np.zeros((3, 4))  # its world pose, written by _observe
         self._feet = [robot.getBodyNode(n) for n in model.FEET]
         self._shaped = [(n, robot.getBodyNode(n)) for n in model.SHAPED_LINKS]
         # Shape -> contact code: body index (feet are 0 and 1), or a static body. Keyed by the
@@ -282,8 +289,7 @@ class HumanoidStandUpEnv(gym.Env):
 
     def step(self, action):
         p = self.params
-        u = np.clip(np.asarray(action, dtype=np.float64), -p.u_max, p.u_max)
-        self._cmd[self._cmd_idx] = u[self._act_rep] * self._vel_scale  # Eq. (16), both legs
+        _command(np.asarray(action, dtype=np.float64), p.u_max, self._vel_scale, self._cmd_idx, self._cmd)
         self._robot.setCommands(self._cmd)
         world = self._world
         for _ in range(self._n_sub):
@@ -333,19 +339,15 @@ class HumanoidStandUpEnv(gym.Env):
     def _sense(self) -> None:
         """Read the state after a control step into ``_obs``, ``_y``, contacts and pressures."""
         robot = self._robot
-        q = robot.getPositions()
+        self._q = q = robot.getPositions()
         dq = robot.getVelocities()
         obs = np.empty(8)
-        obs[0:6:2] = 0.5 * (q[self._obs_l] + q[self._obs_r])  # Eq. (15): θ_W, θ_K, θ_A
-        obs[1:6:2] = 0.5 * (dq[self._obs_l] + dq[self._obs_r])  # Eq. (15): their rates
-        tt = self._trunk.getWorldTransform().matrix()
-        omega = self._trunk.getAngularVelocity()  # world frame
-        obs[6] = math.atan2(tt[0, 2], tt[2, 2])  # Eq. (15): θ_P, forward lean of the trunk axis
-        obs[7] = omega[1]  # Eq. (15): θ̇_P (sagittal motion: pitch rate = world y rate)
+        self._y = _observe(q, dq, self._obs_l, self._obs_r, self._breast, obs, self._trunk_pose)
         self._obs = obs
-        self._y = float(tt[2, :3] @ self._breast + tt[2, 3])
-        self._breast_rate = tt[:3, :3].T @ omega
-
+        if not self.params.info_sensors:
+            self._contacts_only()
+            return
+        self._breast_rate = dq[:3].copy()  # the free joint's angular velocity is in the trunk frame
         pressure = [[0.0] * 4, [0.0] * 4]
         foot_on_ground = [False, False]
         ground_touch = False
@@ -383,20 +385,40 @@ class HumanoidStandUpEnv(gym.Env):
         self._foot_on_ground = foot_on_ground
         self._ground_touch = ground_touch
 
+    def _contacts_only(self) -> None:
+        """The contact tests of _sense without the pressures (``info_sensors=False``)."""
+        foot_on_ground = [False, False]
+        ground_touch = False
+        code = self._shape_code
+        for c in self._world.getLastCollisionResult().getContacts():
+            a = code[c.collisionObject1.getShape()]
+            b = code[c.collisionObject2.getShape()]
+            body, other = (b, a) if a < 0 else (a, b)
+            if other != _GROUND or body < 0:
+                continue  # against the chair, or floor against chair
+            if body >= 2:
+                ground_touch = True
+            else:
+                foot_on_ground[body] = True
+        self._foot_on_ground = foot_on_ground
+        self._ground_touch = ground_touch
+
     def _standing(self) -> bool:
         return self.is_standing(self._y, self._fell, self._foot_on_ground)
 
     def _info(self, success: bool) -> dict[str, Any]:
-        return {
+        info = {
             "y": self._y,
             "t": self._k * self.params.dt,
             "pitch": float(self._obs[6]),
             "fell": self._fell,
             "success": success,
             "standing": self._standing(),
-            "foot_pressure": self._pressure,
-            "breast_rate": self._breast_rate,
         }
+        if self.params.info_sensors:
+            info["foot_pressure"] = self._pressure
+            info["breast_rate"] = self._breast_rate
+        return info
 
     # ------------------------------------------------------------------ poses for recording
 
@@ -417,13 +439,14 @@ class HumanoidStandUpEnv(gym.Env):
             for name, b in model.scene_boxes().items()
         }
 
-    def pose(self) -> np.ndarray:
+    def pose(self, out: np.ndarray | None = None) -> np.ndarray:
         """The robot's configuration as plain numbers: the trunk's world pose (the top 3 rows of
-        its 4x4 transform, 12 values) then the 20 joint angles in model.JOINT_NAMES order.
-        :func:`transforms_from_pose` turns it back into every body's transform."""
-        out = np.empty(12 + len(self._joint_idx))
-        out[:12] = self._trunk.getWorldTransform().matrix()[:3].ravel()
-        out[12:] = self._robot.getPositions()[self._joint_idx]
+        its 4x4 transform, 12 values) then the 20 joint angles in model.JOINT_NAMES order (into
+        ``out`` if given). :func:`transforms_from_pose` turns it back into every body's transform."""
+        if out is None:
+            out = np.empty(12 + len(self._joint_idx))
+        out[:12] = self._trunk_pose.ravel()
+        np.take(self._q, self._joint_idx, out=out[12:])
         return out
 
     def joint_positions(self) -> dict[str, float]:
@@ -455,6 +478,51 @@ def transforms_from_pose(pose: np.ndarray) -> dict[str, np.ndarray]:
     root = np.eye(4)
     root[:3] = np.asarray(pose[:12]).reshape(3, 4)
     return model.forward_kinematics(dict(zip(model.JOINT_NAMES, pose[12:])), root)
+
+
+@njit(cache=True)
+def _command(u, u_max, scale, idx, cmd):
+    """Eq. (16) applied to both legs: action entry k, clipped to [-u_max, u_max], times scale
+    (1/dt for rad per control step), commands the joints idx[2k] (left) and idx[2k + 1] (right)."""
+    for k in range(3):
+        v = min(max(u[k], -u_max), u_max) * scale
+        cmd[idx[2 * k]] = v
+        cmd[idx[2 * k + 1]] = v
+
+
+@njit(cache=True)
+def _observe(q, dq, obs_l, obs_r, breast, obs, trunk):
+    """Eq. (15) from the robot's coordinates. The trunk is the root body on a free joint with
+    identity offsets: its world rotation is the exponential map of q[0:3] (Rodrigues, as DART's
+    math::expMapRot), its position q[3:6], and dq[0:3] its angular velocity in its own frame.
+    Writes obs (8,) and trunk (3 x 4, the trunk's world pose); returns the breast height."""
+    for k in range(3):
+        l, r = obs_l[k], obs_r[k]
+        obs[2 * k] = 0.5 * (q[l] + q[r])  # Eq. (15): θ_W, θ_K, θ_A
+        obs[2 * k + 1] = 0.5 * (dq[l] + dq[r])  # Eq. (15): their rates
+    x, y, z = q[0], q[1], q[2]
+    th2 = x * x + y * y + z * z
+    if th2 < 1e-14:  # series, as DART below its epsilon
+        s_, c_ = 1.0, 0.5
+    else:
+        th = math.sqrt(th2)
+        s_, c_ = math.sin(th) / th, (1.0 - math.cos(th)) / th2
+    # R = I + s [w]x + c [w]x^2
+    trunk[0, 0] = 1.0 - c_ * (y * y + z * z)
+    trunk[0, 1] = -s_ * z + c_ * x * y
+    trunk[0, 2] = s_ * y + c_ * x * z
+    trunk[1, 0] = s_ * z + c_ * x * y
+    trunk[1, 1] = 1.0 - c_ * (x * x + z * z)
+    trunk[1, 2] = -s_ * x + c_ * y * z
+    trunk[2, 0] = -s_ * y + c_ * x * z
+    trunk[2, 1] = s_ * x + c_ * y * z
+    trunk[2, 2] = 1.0 - c_ * (x * x + y * y)
+    for k in range(3):
+        trunk[k, 3] = q[3 + k]
+    obs[6] = math.atan2(trunk[0, 2], trunk[2, 2])  # Eq. (15): θ_P, forward lean of the trunk axis
+    # Eq. (15): θ̇_P, the world y component of the angular velocity R dq[0:3]
+    obs[7] = trunk[1, 0] * dq[0] + trunk[1, 1] * dq[1] + trunk[1, 2] * dq[2]
+    return trunk[2, 0] * breast[0] + trunk[2, 1] * breast[1] + trunk[2, 2] * breast[2] + trunk[2, 3]
 
 
 def _static_box(name: str, box: model.Box):
