@@ -219,3 +219,24 @@ def test_params_validation():
         HumanoidParams(u_max_per="minute")
     with pytest.raises(ValueError):
         HumanoidParams(reward_reading="other")
+
+
+def test_info_sensors_off_changes_nothing_but_info():
+    """Without the pressures and the gyro, the trajectory, rewards and ends are bit-identical;
+    the trunk pose read off the free joint equals DART's world transform."""
+    full = HumanoidStandUpEnv(HumanoidParams())
+    lean = HumanoidStandUpEnv(HumanoidParams(info_sensors=False))
+    rng = np.random.default_rng(3)
+    actions = np.vstack([stand_up_actions()[:300], rng.uniform(-0.09, 0.09, (700, 3))])
+    for env in (full, lean):
+        env.reset()
+    for a in actions:
+        a_full, a_lean = full.step(a), lean.step(a)
+        assert a_full[0].tobytes() == a_lean[0].tobytes()
+        assert a_full[1:4] == a_lean[1:4]
+        assert {k: v for k, v in a_full[4].items() if k not in ("foot_pressure", "breast_rate")} == a_lean[4]
+        np.testing.assert_allclose(lean.pose()[:12], lean.body_transforms()["trunk"][:3].ravel(), atol=1e-14)
+        if a_full[2] or a_full[3]:
+            break
+    assert "foot_pressure" not in a_lean[4] and "breast_rate" not in a_lean[4]
+    assert a_full[2]  # the random actions end in a fall: contacts of every kind were seen

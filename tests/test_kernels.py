@@ -291,3 +291,73 @@ def test_faults_are_the_references(backend):
         messages.append(str(exc.value))
     assert messages[0] == messages[2] and "max_units=5" in messages[0]
     assert messages[1] == messages[3] and "TD error is nan" in messages[1]
+
+
+# ---------------------------------------------------------------------- the per-step learner
+def humanoid_pair(backend, seed=1, **net):
+    """A reference agent and a second agent driven by its compiled twin, same parameters."""
+    cfg = C.resolve({"humanoid": {"network": {"initial_capacity": 8, "growth_block": 8, **net}}})
+    tk = make_task("humanoid", cfg)
+    ref, other = (make_agent("humanoid", "ae", cfg, 8, tk.u_max, tk.dt) for _ in range(2))
+    noise = NoiseSource(cfg["humanoid"]["agent"]["noise"], tk.env.max_episode_steps, ref.k,
+                        np.random.default_rng(seed))
+    return tk, ref, other, K.compiled_agent(other, backend), noise
+
+
+@pytest.mark.parametrize("backend", ["numba", "numba-full"])
+def test_step_learner_agrees_with_the_reference(backend):
+    """Fed the same transitions (the reference's actions drive DART), the compiled learner gives
+    the same actions, TD errors and events step by step, and the same networks after each trial
+    (arrays grown from 8 rows; eliminations happen with the eps_max below)."""
+    tk, ref, other, fast, noise = humanoid_pair(backend, eps_max=0.5, T_erase=5, T_add=5)
+    kinds = set()
+    for trial in range(3):
+        n = noise.trial()
+        s, _ = tk.env.reset()
+        ref.begin_trial(s)
+        fast.begin_trial(s)
+        for t in range(300):
+            u = ref.act(s, n[t]).copy()
+            np.testing.assert_allclose(fast.act(s, n[t]), u, rtol=1e-9, atol=1e-12)
+            s_next, r, terminated, truncated, _ = tk.env.step(u)
+            ev_ref = ref.learn(s, r, s_next, terminated)
+            ev_fast = fast.learn(s, r, s_next, terminated)
+            assert fast.last_delta == pytest.approx(ref.last_delta, rel=1e-9, abs=1e-9)
+            assert [e[:3] for e in ev_fast] == [e[:3] for e in ev_ref], (trial, t)
+            for a, b in zip(ev_fast, ev_ref):
+                np.testing.assert_allclose(a[3], b[3], rtol=1e-12)
+            kinds.update(e[1] for e in ev_ref)
+            s = s_next
+            if terminated or truncated:
+                break
+        ref.end_trial()
+        fast.end_trial()
+        for net_ref, net_fast in ((ref.actor, other.actor), (ref.critic, other.critic)):
+            assert (net_fast.n, net_fast.next_id, net_fast.eta) == (net_ref.n, net_ref.next_id, net_ref.eta)
+            sr, sf = net_ref.state_dict(), net_fast.state_dict()
+            for key in sr:
+                if sr[key].dtype.kind in "iu":
+                    assert np.array_equal(sf[key], sr[key]), key  # ids, ages
+                else:
+                    np.testing.assert_allclose(sf[key], sr[key], rtol=1e-9, atol=1e-12, err_msg=key)
+    assert kinds == {"allocate", "eliminate"}
+    assert other.actor.n > 8  # the arrays grew
+
+
+def test_step_learner_runs_are_deterministic_and_fail_like_the_reference():
+    """Two compiled humanoid trials from equal agents are bit-identical; the unit cap stops the
+    trial with the reference's message."""
+    results = []
+    for _ in range(2):
+        tk, _, other, fast, noise = humanoid_pair("numba")
+        r = K.run_trial_fast(tk, other, noise.trial(), True, trial=1)
+        results.append((r.steps, r.ret, r.path.tobytes(), other.actor.w[: other.actor.n].tobytes(),
+                        [e[:4] for e in r.events]))
+    assert results[0] == results[1]
+    messages = []
+    for backend in ("numpy", "numba"):
+        tk, _, other, _, noise = humanoid_pair(backend, max_units=5)
+        with pytest.raises(NumericalFault) as exc:
+            K.run_trial_fast(tk, other, noise.trial(), True, trial=2, backend=backend)
+        messages.append(str(exc.value))
+    assert messages[0] == messages[1] and "max_units=5" in messages[0]

@@ -1,8 +1,8 @@
 """Cost of the learner: `python -m gsbfn.bench [--out DIR] [--quick]`.
 
 Writes DIR/results.json and DIR/results.md (DIR defaults to ./benchmarks) and prints the tables.
-Each section is a function returning a dict with its `rows` and a Markdown `table`; a section for
-another task (the humanoid) is one more function in SECTIONS.
+Each section is a function returning a dict with its `rows` and a Markdown `table`; SECTIONS
+lists them.
 
 Sections:
   maze_step_cost  us per maze step (learner + env, learning on) of the reference and of the
@@ -12,7 +12,15 @@ Sections:
   growth          step times over a run from empty networks with small blocks: median, 99th
                   percentile and maximum, and the steps at which the arrays grew;
   training_run    a `gsbfn.train.train` run (1000 trials; --quick: 100) per backend in a fresh
-                  process: wall time, us per step, peak RSS, size of recording.rrd.
+                  process: wall time, us per step, the recording's share, peak RSS, size of
+                  recording.rrd;
+  humanoid_step_cost
+                  us per 10 ms control step of the humanoid training loop (train.run_trial:
+                  learner, DART env, bookkeeping) with N = 300, 1000, 2000 units per network
+                  pre-allocated at visited states (--quick: 300), against bare DART stepping
+                  (world.step() alone) replaying the very same actions: the floor, and the ratio;
+  humanoid_training_run
+                  a humanoid `train` run (100 trials; --quick: 10) as training_run.
 
 Times are medians (and minima) over repeats of time.perf_counter around many steps. The machine
 may be shared (its core count and load average are recorded): compare numbers of one results
@@ -74,7 +82,7 @@ def grid_units(agent: ActorCritic, arena, per_side: int):
 def _trial_fn(backend: str):
     if backend == "numpy":
         return run_trial
-    return lambda tk, agent, noise, learn: K.run_maze_trial_fast(tk, agent, noise, learn, backend=backend)
+    return lambda tk, agent, noise, learn: K.run_trial_fast(tk, agent, noise, learn, backend=backend)
 
 
 def us_per_step(tk: Task, agent: ActorCritic, noise: NoiseSource, backend: str, min_steps: int,
@@ -202,44 +210,185 @@ def growth(quick: bool) -> dict:
 _TRAIN_CHILD = """
 import json, resource, sys, time
 from pathlib import Path
+import gsbfn.recording as R
 import gsbfn.train as T
-from gsbfn import config as C, kernels as K
-backend, out, trials = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
-cfg = C.resolve({"maze": {"backend": backend}})
-T.train("maze", "ae", 1, out.with_name(out.name + "-warm-up"), cfg, trials=1, progress=None, record=True)
+from gsbfn import config as C
+task, backend, out, trials = sys.argv[1], sys.argv[2], Path(sys.argv[3]), int(sys.argv[4])
+cfg = C.resolve({task: {"backend": backend}})
+T.train(task, "ae", 1, out.with_name(out.name + "-warm-up"), cfg, trials=1, progress=None, record=True)
+spent = [0.0]
+write = R.write_recording
+def timed(*a, **k):
+    t0 = time.perf_counter()
+    write(*a, **k)
+    spent[0] += time.perf_counter() - t0
+R.write_recording = timed
 t0 = time.perf_counter()
-run = T.train("maze", "ae", 1, out, cfg, trials=trials, progress=None, record=True)
+run = T.train(task, "ae", 1, out, cfg, trials=trials, progress=None, record=True)
 wall = time.perf_counter() - t0
-print(json.dumps({"wall_s": wall, "steps": run["summary"]["total_steps"], "n_actor": run["summary"]["n_actor"],
+print(json.dumps({"wall_s": wall, "recording_s": spent[0], "steps": run["summary"]["total_steps"],
+                  "n_actor": run["summary"]["n_actor"],
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "rrd_bytes": (out / "recording.rrd").stat().st_size}))
 """
 
 
-def training_run(quick: bool) -> dict:
-    trials = 100 if quick else 1000
+def _training_runs(task: str, trials: int, backends) -> list[dict]:
+    """A train() run per backend, each in a fresh process (seed 1, AE-GSBFN, recording on)."""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for backend in BACKENDS:
+        for backend in backends:
             out = Path(tmp) / backend
-            proc = subprocess.run([sys.executable, "-c", _TRAIN_CHILD, backend, str(out), str(trials)],
+            proc = subprocess.run([sys.executable, "-c", _TRAIN_CHILD, task, backend, str(out), str(trials)],
                                   capture_output=True, text=True, check=True)
             r = json.loads(proc.stdout.strip().splitlines()[-1])
             rows.append({"backend": backend, "trials": trials, "steps": r["steps"], "wall_s": round(r["wall_s"], 2),
                          "us_per_step": round(r["wall_s"] / r["steps"] * 1e6, 2), "n_actor_end": r["n_actor"],
+                         "recording_share": round(r["recording_s"] / r["wall_s"], 3),
                          "peak_rss_mb": round(r["peak_rss_mb"], 1), "recording_kb": round(r["rrd_bytes"] / 1024, 1)})
-    lines = ["| backend | trials | steps | wall s | µs/step (all of train) | units (actor) | peak RSS MB | recording.rrd kB |",
-             "|---|---|---|---|---|---|---|---|"]
+    return rows
+
+
+def _training_table(rows: list[dict]) -> str:
+    lines = ["| backend | trials | steps | wall s | µs/step (all of train) | units (actor) | recording's share | "
+             "peak RSS MB | recording.rrd kB |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['backend']} | {r['trials']} | {r['steps']} | {r['wall_s']} | {r['us_per_step']} | "
-                     f"{r['n_actor_end']} | {r['peak_rss_mb']} | {r['recording_kb']} |")
+                     f"{r['n_actor_end']} | {100 * r['recording_share']:.1f} % | {r['peak_rss_mb']} | "
+                     f"{r['recording_kb']} |")
+    return "\n".join(lines)
+
+
+_TRAINING_NOTE = ("wall time: the train() call (after a 1-trial warm-up run in the same process), with checkpoints "
+                  "and every output file written; the recording's share: writing recording.rrd; peak RSS: the "
+                  "whole process")
+
+
+def training_run(quick: bool) -> dict:
+    rows = _training_runs("maze", 100 if quick else 1000, BACKENDS)
     return {"title": "A training run (gsbfn.train.train, maze, AE-GSBFN, seed 1, recording on), fresh process each",
-            "rows": rows, "table": "\n".join(lines),
-            "note": "wall time: the train() call (after a 1-trial warm-up run in the same process), with "
-                    "checkpoints and every output file written; peak RSS: the whole process"}
+            "rows": rows, "table": _training_table(rows), "note": _TRAINING_NOTE}
 
 
-SECTIONS = (maze_step_cost, growth, training_run)
+# ---------------------------------------------------------------------- the humanoid
+def visited_states(tk: Task, agent: ActorCritic, noise: NoiseSource, n: int) -> np.ndarray:
+    """n states the robot passes through under the (untrained) policy with noise."""
+    out = []
+    while len(out) < n:
+        z = noise.trial()
+        s, _ = tk.env.reset()
+        for t in range(tk.env.max_episode_steps):
+            s, _, terminated, truncated, _ = tk.env.step(agent.act(s, z[t]))
+            out.append(s)
+            if terminated or truncated:
+                break
+    return np.array(out[:n])
+
+
+class _ActionLog:
+    """A learner that does what another does and keeps the actions (for the DART replay)."""
+
+    def __init__(self, learner):
+        self.learner, self.k, self.actions = learner, learner.k, []
+
+    def begin_trial(self, s0):
+        self.learner.begin_trial(s0)
+        self.actions.append([])
+
+    def act(self, s, n):
+        u = self.learner.act(s, n)
+        self.actions[-1].append(u.copy())
+        return u
+
+    def __getattr__(self, name):  # learn, end_trial, last_delta, last_value
+        return getattr(self.learner, name)
+
+
+def bare_dart_us(tk: Task, actions: list) -> float:
+    """us per control step of world.step() alone, replaying the trials' actions on a fresh world
+    each (the env's command path sets the servo commands; only the physics steps are timed)."""
+    from .tasks.humanoid.env import _command
+
+    env = tk.env
+    p = env.params
+    scale = 1.0 / p.dt if p.u_max_per == "control_step" else 1.0
+    n_sub = int(round(p.dt / p.physics_dt))
+    total, steps = 0.0, 0
+    for trial in actions:
+        env.reset()
+        world, robot, cmd = env._world, env._robot, env._cmd
+        for u in trial:
+            _command(u, p.u_max, scale, env._cmd_idx, cmd)
+            robot.setCommands(cmd)
+            t0 = time.perf_counter()
+            for _ in range(n_sub):
+                world.step(False)
+            total += time.perf_counter() - t0
+        steps += len(trial)
+    return total / steps * 1e6
+
+
+def humanoid_step_cost(quick: bool) -> dict:
+    """The training loop (learner + DART env + run_trial's bookkeeping) against bare DART
+    stepping of the same motions, with N units per network pre-allocated at visited states."""
+    import copy
+
+    cfg = C.resolve({})
+    sizes = (300,) if quick else (300, 1000, 2000)
+    trials = 4 if quick else 10
+    rows = []
+    for n_units in sizes:
+        tk = make_task("humanoid", cfg)
+        base = make_agent("humanoid", "ae", cfg, 8, tk.u_max, tk.dt)
+        noise = NoiseSource(cfg["humanoid"]["agent"]["noise"], tk.env.max_episode_steps, base.k,
+                            np.random.default_rng(1))
+        states = visited_states(tk, base, noise, 4 * n_units)
+        for net in (base.actor, base.critic):
+            for s in states[np.random.default_rng(2).choice(len(states), n_units, replace=False)]:
+                net.allocate(s)
+        row = {"n_per_network": n_units}
+        for backend in ("numpy", "numba"):
+            run = _trial_fn(backend)
+            run(tk, copy.deepcopy(base), noise.trial(), True)  # compile / load the cache
+            loops, bares = [], []
+            for _ in range(2 if quick else 3):
+                agent = copy.deepcopy(base)
+                noises = [noise.trial() for _ in range(trials)]
+                t0, steps = time.perf_counter(), 0
+                for z in noises:
+                    steps += run(tk, agent, z, True).steps
+                loops.append((time.perf_counter() - t0) / steps * 1e6)
+                replay = copy.deepcopy(base)  # the same trials again, keeping the actions
+                log = _ActionLog(replay if backend == "numpy" else K.compiled_agent(replay, backend))
+                for z in noises:
+                    run_trial(tk, log, z, True)
+                bares.append(bare_dart_us(tk, log.actions))
+            row[backend], row[f"bare_{backend}"] = round(min(loops), 1), round(min(bares), 1)
+            row[f"ratio_{backend}"] = round(min(loops) / min(bares), 3)
+            row[f"n_actor_end_{backend}"] = agent.actor.n
+        rows.append(row)
+    lines = ["| N per network | bare DART µs/step | numba loop µs/step | ratio | numpy loop µs/step | ratio |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['n_per_network']} | {r['bare_numba']} | {r['numba']} | ×{r['ratio_numba']} | "
+                     f"{r['numpy']} | ×{r['ratio_numpy']} |")
+    return {"title": "Humanoid control step (10 ms = 5 DART steps of 2 ms; learning AE-GSBFN, units pre-allocated "
+                     "at visited states)", "rows": rows, "table": "\n".join(lines),
+            "note": f"{trials} trials per measurement from the sitting start, minima over repeats (each repeat: "
+                    "new trials, timed as the loop, then replayed as bare DART); the "
+                    "loop is train.run_trial with the env, the learner, the pose for the recording and the checks; "
+                    "bare DART is only the world.step() calls, replaying the very actions of those trials on a "
+                    "fresh world"}
+
+
+
+def humanoid_training_run(quick: bool) -> dict:
+    rows = _training_runs("humanoid", 10 if quick else 100, ("numba",))
+    return {"title": "A training run (gsbfn.train.train, humanoid, AE-GSBFN, seed 1, recording on), fresh process",
+            "rows": rows, "table": _training_table(rows), "note": _TRAINING_NOTE}
+
+
+SECTIONS = (maze_step_cost, growth, training_run, humanoid_step_cost, humanoid_training_run)
 
 
 # ---------------------------------------------------------------------- driver
