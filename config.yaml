@@ -105,6 +105,17 @@ humanoid:            # Sec. 4.2, simulated in DART (the paper used ODE)
     path_every: 500
     frame_stride: 2
 
+baseline:            # the fixed-grid GSBFN (method "grid"): trained on the maze by `snakemake -j2`
+  humanoid_box:      # [low, high] per entry of s (Eq. 15), only for counting the 8-D grid
+    - [-2.007128639793479, 1.2217304763960306]     # th_W: hip pitch limits, -115..70 deg (model.py)
+    - [-8.726646259971647, 8.726646259971647]      # dth_W: commanded joint speed u_max/dt
+    - [0.0, 2.0943951023931953]                    # th_K: knee limits, 0..120 deg
+    - [-8.726646259971647, 8.726646259971647]      # dth_K
+    - [-1.0471975511965976, 1.0471975511965976]    # th_A: ankle pitch limits, -60..60 deg
+    - [-8.726646259971647, 8.726646259971647]      # dth_A
+    - [-1.5707963267948966, 1.5707963267948966]    # th_P: trunk pitch, +-pi/2
+    - [-8.726646259971647, 8.726646259971647]      # dth_P: as the joints' (a lower bound)
+
 sensitivity:         # `snakemake -j2 sensitivity`: each alternative reading over the same seeds
   variants:
     - {name: reward-as-printed, task: maze, about: "Eq. (14) with the printed sign, r = +distance", set: {env: {reward_sign: as_printed}}}

@@ -1,6 +1,6 @@
 """The `gsbfn` command: what the Snakefile calls, and what a user runs by hand.
 
-  gsbfn train --task maze --method {a,ae} --seed N --out DIR [--config FILE] [--trials N]
+  gsbfn train --task maze --method {a,ae,grid} --seed N --out DIR [--config FILE] [--trials N]
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE
@@ -61,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     t = sub.add_parser("train", help="train one (task, method, seed) run")
     t.add_argument("--task", required=True, choices=C.TASKS)
-    t.add_argument("--method", required=True, choices=C.METHODS, help="a: A-GSBFN, ae: AE-GSBFN")
+    t.add_argument("--method", required=True, choices=C.METHODS, help="a: A-GSBFN, ae: AE-GSBFN, grid: fixed-grid baseline (maze)")
     t.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
     t.add_argument("--out", required=True, type=Path, help="run directory to write")
     t.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")

@@ -18,7 +18,9 @@ from .tasks.humanoid.env import HumanoidParams
 from .tasks.maze import MazeParams
 
 TASKS = ("maze", "humanoid")
-METHODS = ("a", "ae")
+METHODS = ("a", "ae", "grid")
+"""a = A-GSBFN, ae = AE-GSBFN; grid = the fixed-grid baseline (baseline.py; maze only)."""
+GRID_TASKS = ("maze",)
 
 
 class ConfigError(ValueError):
@@ -171,6 +173,10 @@ def _check_semantics(cfg: dict):
         raise ConfigError(f"humanoid.env.physics_dt: {h['env']['physics_dt']} must divide humanoid.env.dt = {h['env']['dt']}")
     if h["env"]["l_down"] >= h["env"]["l_stand"]:
         raise ConfigError(f"humanoid.env.l_down: {h['env']['l_down']} must be below l_stand = {h['env']['l_stand']}")
+    for i, (lo, hi) in enumerate(cfg["baseline"]["humanoid_box"]):
+        if not lo < hi:
+            raise ConfigError(f"baseline.humanoid_box[{i}]: [{lo}, {hi}] must have low < high "
+                              f"(the range of state entry {i} of Eq. 15)")
 
 
 def seeds(cfg: dict) -> list[int]:
@@ -191,7 +197,11 @@ def network_params(task_cfg: dict, method: str, dt: float) -> NetworkParams:
     return NetworkParams(
         shape=tuple(float(v) for v in n["shape"]),
         delta_max=float(n["delta_max"]),
-        a_min=float(n["a_min"]),
+        # The grid baseline's units are placed before training (train.make_agent) and must stay
+        # as they are: with a_min = 0 the allocation test of Eq. (10), max_i a_i(s) < a_min, can
+        # never hold, so neither the reference nor the compiled learner ever adds a unit, and
+        # without elimination none is removed. (The grid's spacing uses the configured a_min.)
+        a_min=0.0 if method == "grid" else float(n["a_min"]),
         eliminate=(method == "ae"),
         t_add=int(round(n["T_add"] / dt)),
         kappa=float(n["kappa"]),

@@ -116,6 +116,43 @@ properties:
         properties:
           key: {type: string}
           values: {type: array, minItems: 1, items: {type: number}}
+  baseline:
+    description: >
+      The fixed-grid baseline (method "grid", the "grid allocation" the paper argues against):
+      on the maze both networks start with units on a regular grid over the arena, spaced so that
+      every state has max_i a_i(s) >= a_min (the coverage A-GSBFN's allocation test guarantees),
+      and never allocate or eliminate; its runs use the main runs' seeds. For the humanoid the
+      same resolution is only counted, over humanoid_box.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      humanoid_box:
+        description: >
+          [low, high] of each entry of the humanoid's state (Eq. 15: th_W, dth_W, th_K, dth_K,
+          th_A, dth_A, th_P, dth_P) over which the 8-D grid is counted [rad, rad/s]. Default:
+          the joint angles within the model's joint limits (tasks/humanoid/model.py: hip pitch
+          -115..70 deg, knee 0..120 deg, ankle pitch -60..60 deg); every rate, the trunk's
+          included, within the commanded joint speed u_max/dt = 8.73 rad/s (with the feet flat
+          the trunk can turn up to three times as fast, so the count is a lower bound); the
+          trunk pitch within +-pi/2 (beyond it the robot lies on the floor).
+        type: array
+        minItems: 8
+        maxItems: 8
+        items:
+          type: array
+          items: {type: number}
+          minItems: 2
+          maxItems: 2
+        default:
+          - [-2.007128639793479, 1.2217304763960306]
+          - [-8.726646259971647, 8.726646259971647]
+          - [0.0, 2.0943951023931953]
+          - [-8.726646259971647, 8.726646259971647]
+          - [-1.0471975511965976, 1.0471975511965976]
+          - [-8.726646259971647, 8.726646259971647]
+          - [-1.5707963267948966, 1.5707963267948966]
+          - [-8.726646259971647, 8.726646259971647]
   sensitivity:
     description: >
       The alternatives to this project's readings of the paper, run by `snakemake -j2 sensitivity`

@@ -116,7 +116,30 @@ def make_agent(task: str, method: str, cfg: dict, dim: int, u_max, dt: float) ->
     """The actor-critic with the task's network parameters (the same for both networks)."""
     tc = cfg[task]
     net = C.network_params(tc, method, dt)
-    return ActorCritic(dim, C.agent_params(tc, u_max), net, net)
+    agent = ActorCritic(dim, C.agent_params(tc, u_max), net, net)
+    if method == "grid":
+        if task not in C.GRID_TASKS:
+            from .baseline import humanoid_grid
+
+            raise C.ConfigError(f"method 'grid' is defined for the {', '.join(C.GRID_TASKS)} only: the {task}'s "
+                                f"grid would need {humanoid_grid(cfg).count:,} units (baseline.humanoid_box)")
+        from .baseline import maze_grid
+
+        # Both networks start with one unit (zero weights, fresh traces) at every grid centre.
+        for c in maze_grid(tc).centres():
+            agent.actor.allocate(c)
+            agent.critic.allocate(c)
+    return agent
+
+
+GRID_PLACED = "grid baseline: placed before training"
+
+
+def grid_placement_events(agent: ActorCritic) -> list[tuple]:
+    """The grid baseline's units as allocation events at the start of trial 1 (global step 0), so
+    that the run's recording shows them: (trial, global step, network, kind, unit id, centre, detail)."""
+    return [(1, 0, net.name, "allocate", int(net.ids[i]), net.c[i].copy(), GRID_PLACED)
+            for net in (agent.actor, agent.critic) for i in range(net.n)]
 
 
 class NoiseSource:
@@ -315,6 +338,8 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     run_one = trial_runner(tc)
     key = resume_key(task, method, seed, cfg)
     hist, start = History(), 1
+    if method == "grid":
+        hist.events = grid_placement_events(agent)
     state = load_checkpoint(out, key, n_trials)
     if state is not None:
         agent.load_state_dict(state["agent"])

@@ -1,0 +1,162 @@
+"""The fixed-grid baseline (method "grid"): the covering grid, the grid runs, their report."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gsbfn import config as C
+from gsbfn import kernels as K
+from gsbfn.baseline import CoveringGrid, covering_grid, humanoid_grid, max_activation, maze_grid
+from gsbfn.train import NoiseSource, make_agent, make_task, run_trial, train
+
+
+# ---------------------------------------------------------------------- the grid
+def test_maze_grid_by_hand():
+    # 1/2 * 2 * (4 h / 2)^2 = ln(1/0.4)  ->  h = sqrt(ln 2.5) / 2 = 0.4786; 7 / h = 14.63 -> 15 cells.
+    g = covering_grid((0.0, 0.0), (7.0, 7.0), (4.0, 4.0), 0.4)
+    assert g.shape == (15, 15) and g.count == 225
+    assert g.spacing == pytest.approx((7 / 15, 7 / 15), abs=1e-15)
+    assert g.axes[0][0] == pytest.approx(7 / 30) and g.axes[0][-1] == pytest.approx(7 - 7 / 30)
+    c = g.centres()
+    assert c.shape == (225, 2) and np.array_equal(c[1], [7 / 30, 7 / 30 + 7 / 15])  # last axis fastest
+    assert maze_grid(C.resolve({})["maze"]).count == 225
+
+
+def test_grid_count_in_8d_by_hand():
+    # d = 8, a_min = e^-2: m_j h_j / 2 = sqrt(2 * 2 / 8) = 1/sqrt(2), so h_j = sqrt(2) / m_j.
+    m = np.array([1.0, 2.0, 1.0, 2.0, 1.0, 2.0, 1.0, 2.0])
+    low, high = np.zeros(8), np.full(8, 3.0)
+    g = covering_grid(low, high, m, math.exp(-2.0))
+    # 3 / sqrt(2) = 2.12 -> 3 cells; 3 / (sqrt(2) / 2) = 4.24 -> 5 cells.
+    assert g.shape == (3, 5) * 4 and g.count == 15**4
+
+
+def test_humanoid_count_from_the_config():
+    cfg = C.resolve({})
+    g = humanoid_grid(cfg)
+    # angles with m = 2: h <= 0.957 / 2 rad; rates with m = 0.57: h <= 0.957 / 0.57 = 1.68 rad/s.
+    assert g.shape == (7, 11, 5, 11, 5, 11, 7, 11) and g.count == 17_935_225
+    narrow = C.resolve({"baseline": {"humanoid_box": [[-0.1, 0.1]] * 8}})
+    assert humanoid_grid(narrow).count == 1
+
+
+def test_default_box_is_the_models_limits_and_the_commanded_speed():
+    from gsbfn.tasks.humanoid.model import HOAP1
+
+    cfg = C.resolve({})
+    box = cfg["baseline"]["humanoid_box"]
+    speed = cfg["humanoid"]["env"]["u_max"] / cfg["humanoid"]["env"]["dt"]
+    for i, lim in ((0, HOAP1.lim_hip_pitch), (2, HOAP1.lim_knee), (4, HOAP1.lim_ankle_pitch)):
+        assert box[i] == pytest.approx(list(lim), abs=1e-12)
+    for i in (1, 3, 5, 7):
+        assert box[i] == pytest.approx([-speed, speed], abs=1e-12)
+    assert box[6] == pytest.approx([-math.pi / 2, math.pi / 2])
+
+
+@pytest.mark.parametrize("dim,a_min", [(1, 0.4), (2, 0.4), (3, 0.6), (4, 0.4)])
+def test_every_state_is_covered_and_a_coarser_grid_is_not(dim, a_min):
+    rng = np.random.default_rng(dim)
+    m = rng.uniform(0.5, 4.0, dim)
+    low = rng.uniform(-2.0, 0.0, dim)
+    high = low + rng.uniform(1.0, 4.0, dim)
+    g = covering_grid(low, high, m, a_min)
+    pts = rng.uniform(low, high, (4000, dim))
+    corners = np.array(np.meshgrid(*[[lo, hi] for lo, hi in zip(low, high)], indexing="ij")).reshape(dim, -1).T
+    assert np.all(max_activation(g.centres(), np.vstack([pts, corners]), m) >= a_min * (1 - 1e-12))
+    # One cell fewer along every dimension: each spacing exceeds the bound, so the corner shared by
+    # the first cells is left below a_min.
+    coarse_axes, corner = [], []
+    for lo, hi, n in zip(low, high, g.shape):
+        if n == 1:
+            pytest.skip("a dimension with one cell cannot be made coarser")
+        step = (hi - lo) / (n - 1)
+        coarse_axes.append(lo + step * (np.arange(n - 1) + 0.5))
+        corner.append(lo + step)
+    coarse = CoveringGrid(tuple(coarse_axes), ())
+    assert max_activation(coarse.centres(), np.array([corner]), m)[0] < a_min
+
+
+def test_bad_grid_inputs_are_refused():
+    with pytest.raises(ValueError, match="low < high"):
+        covering_grid((0.0, 1.0), (1.0, 1.0), (1.0, 1.0), 0.4)
+    with pytest.raises(ValueError, match="a_min"):
+        covering_grid((0.0,), (1.0,), (1.0,), 1.0)
+    with pytest.raises(ValueError, match="one entry per dimension"):
+        covering_grid((0.0,), (1.0,), (1.0, 2.0), 0.4)
+
+
+# ---------------------------------------------------------------------- the configuration
+def test_bad_baseline_config_names_the_key():
+    with pytest.raises(C.ConfigError, match=r"baseline.humanoid_box\[2\]: \[1.0, 0.5\] must have low < high"):
+        C.resolve({"baseline": {"humanoid_box": [[0, 1]] * 2 + [[1.0, 0.5]] + [[0, 1]] * 5}})
+    with pytest.raises(C.ConfigError, match="baseline.humanoid_box"):
+        C.resolve({"baseline": {"humanoid_box": [[0, 1]] * 7}})
+    with pytest.raises(C.ConfigError, match="baseline.humanoid_box.0"):
+        C.resolve({"baseline": {"humanoid_box": [[0, 1, 2]] + [[0, 1]] * 7}})
+    with pytest.raises(C.ConfigError, match="baseline: Additional properties are not allowed .'box'"):
+        C.resolve({"baseline": {"box": 1}})
+
+
+def test_grid_method_is_refused_for_the_humanoid():
+    cfg = C.resolve({})
+    with pytest.raises(C.ConfigError, match="method 'grid' is defined for the maze only: the humanoid's grid "
+                                            "would need 17,935,225 units"):
+        make_agent("humanoid", "grid", cfg, 8, (0.1,) * 3, 0.01)
+
+
+# ---------------------------------------------------------------------- grid runs
+def _grid(backend_cap=8):
+    cfg = C.resolve({"maze": {"network": {"initial_capacity": backend_cap, "growth_block": backend_cap}}})
+    tk = make_task("maze", cfg)
+    agent = make_agent("maze", "grid", cfg, 2, tk.u_max, tk.dt)
+    noise = NoiseSource(cfg["maze"]["agent"]["noise"], tk.env.max_episode_steps, agent.k, np.random.default_rng(3))
+    return cfg, tk, agent, noise
+
+
+def test_grid_agent_starts_on_the_grid_and_never_changes_its_units():
+    cfg, tk, agent, noise = _grid()
+    want = maze_grid(cfg["maze"]).centres()
+    for net in (agent.actor, agent.critic):
+        assert net.n == 225 and np.array_equal(net.centres(), want) and not net.weights().any()
+        assert net.params.a_min == 0.0 and not net.params.eliminate
+    for trial in (1, 2, 3):
+        res = run_trial(tk, agent, noise.trial(), True, trial=trial)
+        assert res.events == [] and set(res.counts.values()) == {0}
+    for net in (agent.actor, agent.critic):
+        assert net.n == 225 and np.array_equal(net.centres(), want) and list(net.ids[:225]) == list(range(225))
+    assert np.abs(agent.actor.weights()).max() > 0 and np.abs(agent.critic.weights()).max() > 0  # it learned
+
+
+@pytest.mark.parametrize("backend", ["numba", "numba-full"])
+def test_compiled_grid_trials_agree_with_the_reference(backend):
+    """The tolerance of tests/test_kernels.py ('stop' walls): TOL = 1e-6 max(1, |x|)."""
+    _, t_ref, ref, noise_ref = _grid()
+    _, t_fast, fast, noise_fast = _grid()
+
+    def close(x, want):
+        return np.all(np.abs(np.asarray(x) - want) <= 1e-6 * np.maximum(1.0, np.abs(want)))
+
+    for trial in (1, 2):
+        z = noise_ref.trial()
+        assert np.array_equal(z, noise_fast.trial())
+        a = run_trial(t_ref, ref, z, True, trial=trial)
+        b = K.run_maze_trial_fast(t_fast, fast, z, True, trial=trial, backend=backend)
+        assert (a.steps, a.success, a.counts, a.events) == (b.steps, b.success, b.counts, b.events) and a.steps > 100
+        assert close(b.ret, a.ret) and close(b.path, a.path) and close(b.rewards, a.rewards)
+    da, db = ref.state_dict(), fast.state_dict()
+    for key in da:
+        assert da[key].shape == db[key].shape, key
+        assert close(db[key], da[key]) if da[key].dtype.kind == "f" else np.array_equal(da[key], db[key]), key
+    assert fast.actor.n == fast.critic.n == 225
+
+
+def test_grid_run_files_and_determinism(tmp_path):
+    cfg = C.resolve({"maze": {"trials": 5}})
+    runs = [train("maze", "grid", 4, tmp_path / f"r{i}", cfg, progress=None, record=False) for i in (1, 2)]
+    s = runs[0]["summary"]
+    assert (s["n_actor"], s["n_critic"]) == (225, 225)
+    for name in ("trials.csv", "network.npz", "motions.npz"):
+        assert (tmp_path / "r1" / name).read_bytes() == (tmp_path / "r2" / name).read_bytes(), name
+    rows = (tmp_path / "r1" / "trials.csv").read_text().splitlines()[1:]
+    assert len(rows) == 5 and all(r.split(",")[4:10] == ["225", "225", "0", "0", "0", "0"] for r in rows)
