@@ -1079,6 +1079,22 @@ class _DirectCall:
         return self.entry(*args)
 
 
+def _trial_buffers(obj, agent, actor: NetSide, critic: NetSide):
+    """What a compiled trial or step needs besides the networks: the agent's constants, the
+    per-trial state arrays and the event buffers (grown on demand), set on obj."""
+    ap = agent.p
+    obj.agent_c = AgentConst(float(ap.gamma), float(ap.beta), float(ap.alpha), float(ap.lam),
+                             np.ascontiguousarray(agent.u_max, dtype=np.float64), bool(ap.terminal_value_zero))
+    obj.actor, obj.critic = actor, critic
+    obj.dim = agent.actor.dim
+    obj.trial_f = np.zeros(6)
+    obj.trial_i = np.zeros(4, dtype=np.int64)
+    obj.counts = np.zeros(4, dtype=np.int64)
+    obj.ev_i = np.zeros((0, 4), dtype=np.int64)
+    obj.ev_f = np.zeros((0, obj.dim + 2))
+    obj.ev_n = np.zeros(1, dtype=np.int64)
+
+
 class MazeSession:
     """Everything the compiled trial needs for one (env, agent, backend), kept between trials.
     It holds the agent's networks and the env, not the agent (which keys the session cache)."""
@@ -1090,19 +1106,8 @@ class MazeSession:
                               float(p.goal_radius), float(p.u_max), float(p.dt),
                               -1.0 if p.reward_sign == "negative" else 1.0, int(p.max_steps),
                               p.wall_contact == "slide")
-        ap = agent.p
-        self.agent_c = AgentConst(float(ap.gamma), float(ap.beta), float(ap.alpha), float(ap.lam),
-                                  np.ascontiguousarray(agent.u_max, dtype=np.float64), bool(ap.terminal_value_zero))
         use_grid = backend == "numba"
-        self.actor = NetSide(agent.actor, p.arena, use_grid)
-        self.critic = NetSide(agent.critic, p.arena, use_grid)
-        self.dim = agent.actor.dim
-        self.trial_f = np.zeros(6)
-        self.trial_i = np.zeros(4, dtype=np.int64)
-        self.counts = np.zeros(4, dtype=np.int64)
-        self.ev_i = np.zeros((0, 4), dtype=np.int64)
-        self.ev_f = np.zeros((0, self.dim + 2))
-        self.ev_n = np.zeros(1, dtype=np.int64)
+        _trial_buffers(self, agent, NetSide(agent.actor, p.arena, use_grid), NetSide(agent.critic, p.arena, use_grid))
         self.path = np.zeros((p.max_steps + 1, 2))
         self.rewards = np.zeros(p.max_steps)
         self.zero_noise = np.zeros((p.max_steps, agent.k))
@@ -1193,18 +1198,8 @@ class CompiledActorCritic:
     def __init__(self, agent, backend: str = "numba"):
         self.agent, self.backend = agent, backend
         self.p, self.k = agent.p, agent.k
-        ap = agent.p
-        self.agent_c = AgentConst(float(ap.gamma), float(ap.beta), float(ap.alpha), float(ap.lam),
-                                  np.ascontiguousarray(agent.u_max, dtype=np.float64), bool(ap.terminal_value_zero))
-        self.actor = NetSide(agent.actor, None, False, CUTOFF_LOG if backend == "numba" else FULL_CUTOFF_LOG)
-        self.critic = NetSide(agent.critic, None, False, CUTOFF_LOG if backend == "numba" else FULL_CUTOFF_LOG)
-        self.dim = agent.actor.dim
-        self.trial_f = np.zeros(6)
-        self.trial_i = np.zeros(4, dtype=np.int64)
-        self.counts = np.zeros(4, dtype=np.int64)
-        self.ev_i = np.zeros((0, 4), dtype=np.int64)
-        self.ev_f = np.zeros((0, self.dim + 2))
-        self.ev_n = np.zeros(1, dtype=np.int64)
+        cut = CUTOFF_LOG if backend == "numba" else FULL_CUTOFF_LOG
+        _trial_buffers(self, agent, NetSide(agent.actor, None, False, cut), NetSide(agent.critic, None, False, cut))
         self.u = np.zeros(self.k)
         self.n_row = np.zeros(self.k)
         self._begin = _DirectCall(learner_begin)
