@@ -133,7 +133,16 @@ sensitivity:         # `snakemake -j2 sensitivity`: each alternative reading ove
           walls: [[1.75, 4.5, 5.25, 4.5], [1.75, 4.5, 1.75, 2.5], [5.25, 4.5, 5.25, 2.5]]
     - {name: pitch-m-small, task: humanoid, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
 
-claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over a grid of two elimination parameters
+claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over grids of two parameters each
   task: maze
   rows: {key: network.eps_max, values: [2.5, 5.0, 10.0, 20.0]}
   cols: {key: network.kappa, values: [0.5, 0.7, 0.9]}
+  more:
+    - name: t-erase
+      about: "T_erase (the age a unit must pass before it may be eliminated, Eq. 13) against eps_max, at the paper's kappa = 0.9"
+      rows: {key: network.T_erase, values: [25, 100, 400]}
+      cols: {key: network.eps_max, values: [2.5, 5.0, 20.0]}
+    - name: walls
+      about: "eps_max with moves that stop at walls (ours) or slide along them, at the paper's kappa and T_erase; A-GSBFN trained with sliding walls too"
+      rows: {key: network.eps_max, values: [2.5, 5.0, 20.0]}
+      cols: {key: env.wall_contact, values: [stop, slide]}

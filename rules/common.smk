@@ -63,14 +63,34 @@ def get_figures():
 
 
 def get_final_outputs():
-    return get_figures() + [f"{REPORT}/README.md"]
+    return get_figures() + get_baseline_outputs() + [f"{REPORT}/README.md"]
 
 
 # Sensitivity variants (rules/sensitivity.smk).
 VARIANTS = {v["name"]: v for v in gconf.all_variants(config)}
 SENSITIVITY = [v["name"] for v in config["sensitivity"]["variants"]]
+CLAIM_MAPS = gconf.claim_maps(config)
 MAP_CELLS = [v["name"] for v in gconf.map_variants(config)]
 SENS = f"{RESULTS}/sensitivity"
+# The maze's sensitivity variants are cheap: the report's ledger shows their measured effect, so
+# `snakemake -j2` trains them; the humanoid's stay in the `sensitivity` target.
+REPORT_VARIANTS = [n for n in SENSITIVITY if VARIANTS[n]["task"] == "maze" and "maze" in TASKS]
+
+
+def variant_summary(name):
+    return f"{SENS}/{name}/{VARIANTS[name]['task']}/summary.json"
+
+
+# The fixed-grid baseline (rules/baseline.smk): the maze's grid runs on the main runs' seeds.
+BASELINE = f"{RESULTS}/baseline"
+
+
+def get_baseline_run_dirs():
+    return [f"{RESULTS}/maze/grid/seed{s}" for s in SEEDS]
+
+
+def get_baseline_outputs():
+    return [f"{REPORT}/baseline.md", f"{FIGURES}/baseline.png"] if "maze" in TASKS else []
 
 
 def get_variant_run_dirs(variant):

@@ -49,7 +49,7 @@ use rule aggregate as aggregate_variant with:
 rule sensitivity_table:
     input:
         base=sorted({f"{RESULTS}/{VARIANTS[n]['task']}/summary.json" for n in SENSITIVITY}),
-        variants=[f"{SENS}/{n}/{VARIANTS[n]['task']}/summary.json" for n in SENSITIVITY],
+        variants=[variant_summary(n) for n in SENSITIVITY],
     output:
         table=report(f"{REPORT}/sensitivity.md", caption="../report/sensitivity.rst", category="Sensitivity"),
         figure=report(f"{FIGURES}/sensitivity.png", caption="../report/sensitivity.rst", category="Sensitivity"),
@@ -59,8 +59,7 @@ rule sensitivity_table:
         from gsbfn.sensitivity import write_sensitivity
 
         base = {Path(p).parent.name: p for p in input.base}
-        variants = [(n, VARIANTS[n]["task"], VARIANTS[n].get("about", ""), f"{SENS}/{n}/{VARIANTS[n]['task']}/summary.json")
-                    for n in SENSITIVITY]
+        variants = [(n, VARIANTS[n]["task"], VARIANTS[n].get("about", ""), variant_summary(n)) for n in SENSITIVITY]
         write_sensitivity(base, variants, output.table, output.figure)
 
 
@@ -72,17 +71,18 @@ rule sensitivity:
 rule claim_map_table:
     input:
         base=f"{RESULTS}/{config['claim_map']['task']}/summary.json",
-        cells=[f"{SENS}/{n}/{VARIANTS[n]['task']}/summary.json" for n in MAP_CELLS],
+        cells=[variant_summary(n) for n in MAP_CELLS],
     output:
         table=report(f"{REPORT}/claim_map.md", caption="../report/claim_map.rst", category="Sensitivity"),
-        figure=report(f"{FIGURES}/claim_map.png", caption="../report/claim_map.rst", category="Sensitivity"),
+        figures=[report(f"{FIGURES}/{m['figure']}.png", caption="../report/claim_map.rst", category="Sensitivity")
+                 for m in CLAIM_MAPS],
     log:
         f"{RESULTS}/logs/sensitivity/claim_map.log",
     run:
         from gsbfn.sensitivity import write_claim_map
 
-        cells = [(VARIANTS[n]["cell"], p) for n, p in zip(MAP_CELLS, input.cells)]
-        write_claim_map(config["claim_map"], input.base, cells, output.table, output.figure)
+        write_claim_map(CLAIM_MAPS, lambda v: input.base if v is None else variant_summary(v["name"]),
+                        output.table, output.figures)
 
 
 rule claim_map:

@@ -4,6 +4,7 @@ turned into the frozen parameter dataclasses of the network, the agent and the t
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import math
 from importlib import resources
@@ -28,8 +29,18 @@ class ConfigError(ValueError):
 
 
 def schema() -> dict:
+    return copy.deepcopy(_schema())
+
+
+@functools.lru_cache(maxsize=1)
+def _schema() -> dict:
     text = resources.files("gsbfn").joinpath("config.schema.yaml").read_text()
     return yaml.safe_load(text)
+
+
+@functools.lru_cache(maxsize=1)
+def _validator() -> jsonschema.Draft202012Validator:
+    return jsonschema.Draft202012Validator(_schema())
 
 
 def _deep_merge(base: dict, over: dict) -> dict:
@@ -66,14 +77,15 @@ def _where(err: jsonschema.ValidationError) -> str:
     return ".".join(str(p) for p in err.absolute_path) or "(top level)"
 
 
-def resolve(raw: dict | None) -> dict:
-    """Validate a (possibly partial) configuration and return it with every default filled in."""
+def resolve(raw: dict | None, check_maps: bool = True) -> dict:
+    """Validate a (possibly partial) configuration and return it with every default filled in
+    (check_maps=False: without trying each claim-map value, as when checking one of them)."""
     cfg = copy.deepcopy(raw) if raw is not None else {}
     if not isinstance(cfg, dict):
         raise ConfigError(f"the configuration must be a mapping of keys, got {type(cfg).__name__}")
-    sch = schema()
+    sch = _schema()  # (read only here)
     _fill_defaults(cfg, sch, sch)
-    errors = sorted(jsonschema.Draft202012Validator(sch).iter_errors(cfg), key=lambda e: list(e.absolute_path))
+    errors = sorted(_validator().iter_errors(cfg), key=lambda e: list(e.absolute_path))
     if errors:
         lines = [f"{_where(e)}: {e.message}" for e in errors]
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines))
@@ -81,7 +93,33 @@ def resolve(raw: dict | None) -> dict:
     names = [v["name"] for v in cfg["sensitivity"]["variants"]]
     if len(set(names)) != len(names):
         raise ConfigError(f"sensitivity.variants: names must be unique, got {names}")
+    if check_maps:
+        _check_claim_maps(cfg)
     return cfg
+
+
+def _check_claim_maps(cfg: dict):
+    """Each claim-map axis names a key of the task's section, and each of its values is valid there."""
+    task = cfg["claim_map"]["task"]
+    names = [m["name"] for m in cfg["claim_map"].get("more", [])]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"claim_map.more: names must be unique, got {names}")
+    for n, m in enumerate(_map_axes(cfg)):
+        where = "claim_map" if n == 0 else f"claim_map.more[{n - 1}]"
+        for axis in ("rows", "cols"):
+            key = m[axis]["key"]
+            try:
+                current = _get_key(cfg[task], key)
+            except (KeyError, TypeError):
+                raise ConfigError(f"{where}.{axis}.key: {key!r} is not a key of the {task} section") from None
+            if isinstance(current, (dict, list)):
+                raise ConfigError(f"{where}.{axis}.key: {key!r} is a whole section; name one value in it")
+            for val in m[axis]["values"]:
+                try:
+                    resolve({task: _deep_merge(cfg[task], _nested([(key, val)]))}, check_maps=False)
+                except ConfigError as exc:
+                    raise ConfigError(f"{where}.{axis}.values: {val!r} is not a valid {task}.{key}: "
+                                      f"{str(exc).splitlines()[-1].strip()}") from None
 
 
 def load(path: str | Path | None) -> dict:
@@ -252,22 +290,89 @@ def task_config(cfg: dict, task: str) -> dict:
     return {task: copy.deepcopy(cfg[task])}
 
 
-def map_variants(cfg: dict) -> list[dict]:
-    """The cells of the claim map as variants (AE-GSBFN only), named map-r{i}-c{j}."""
-    cm = cfg["claim_map"]
-    out = []
-    for i, rv in enumerate(cm["rows"]["values"]):
-        for j, cv in enumerate(cm["cols"]["values"]):
-            change: dict = {}
-            for key, val in ((cm["rows"]["key"], rv), (cm["cols"]["key"], cv)):
-                node = change
-                *path, leaf = key.split(".")
-                for part in path:
-                    node = node.setdefault(part, {})
-                node[leaf] = val
-            out.append({"name": f"map-r{i}-c{j}", "task": cm["task"], "methods": ["ae"], "set": change,
-                        "about": f"{cm['rows']['key']} = {rv:g}, {cm['cols']['key']} = {cv:g}", "cell": (i, j)})
+# Keys A-GSBFN never reads (it neither eliminates nor waits on eta, Eqs. 11-13): a claim map over
+# these alone needs no A-GSBFN runs of its own.
+ELIMINATION_KEYS = ("network.kappa", "network.eps_max", "network.T_erase", "network.T_add",
+                    "network.elimination_rule", "network.eta_initial")
+
+
+def _fmt_axis_value(v) -> str:
+    return f"{v:g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+
+
+def _slug(text: str) -> str:
+    return "".join(ch if ch.isalnum() else "-" for ch in str(text).lower()).strip("-")
+
+
+def _nested(changes: list[tuple[str, object]]) -> dict:
+    out: dict = {}
+    for key, val in changes:
+        node = out
+        *path, leaf = key.split(".")
+        for part in path:
+            node = node.setdefault(part, {})
+        node[leaf] = val
     return out
+
+
+def _map_axes(cfg: dict) -> list[dict]:
+    """The claim maps as written: the first (claim_map.rows x cols), then claim_map.more."""
+    cm = cfg["claim_map"]
+    first = {"name": "", "about": "", "rows": cm["rows"], "cols": cm["cols"]}
+    return [first] + [{"about": "", **m} for m in cm.get("more", [])]
+
+
+def claim_maps(cfg: dict) -> list[dict]:
+    """Every claim map with, per cell (i, j), the variant that trains its AE-GSBFN runs and the one
+    of its A-GSBFN runs (None: the main runs serve). A cell's changes are the two axis values,
+    less those equal to the main configuration's; the variant's name is made of the changes that
+    remain, so a cell equal to the main configuration is no variant at all, and equal cells of two
+    maps are one variant."""
+    task = cfg["claim_map"]["task"]
+    out = []
+    for m in _map_axes(cfg):
+        rk, ck = m["rows"]["key"], m["cols"]["key"]
+        cells = []
+        for i, rv in enumerate(m["rows"]["values"]):
+            for j, cv in enumerate(m["cols"]["values"]):
+                changes = [(k, v) for k, v in sorted(((rk, rv), (ck, cv))) if _get_key(cfg[task], k) != v]
+                other = [(k, v) for k, v in changes if k not in ELIMINATION_KEYS]
+                cells.append({"cell": (i, j), "about": f"{rk} = {_fmt_axis_value(rv)}, {ck} = {_fmt_axis_value(cv)}",
+                              "ae": _cell_variant(cfg, task, "ae", changes), "a": _cell_variant(cfg, task, "a", other)})
+        out.append({**m, "task": task, "figure": "claim_map" + (f"_{m['name']}" if m["name"] else ""),
+                    "main_values": (_get_key(cfg[task], rk), _get_key(cfg[task], ck)), "cells": cells})
+    return out
+
+
+def _cell_variant(cfg: dict, task: str, method: str, changes: list) -> dict | None:
+    """The variant training one method of a cell: None for no changes (the main runs), a
+    sensitivity variant making exactly these changes and training this method, else a new one."""
+    if not changes:
+        return None
+    for v in cfg["sensitivity"]["variants"]:
+        if v["task"] == task and v["set"] == _nested(changes) and method in v.get("methods", METHODS):
+            return v
+    name = f"map-{method}-" + "-".join(f"{_slug(k.split('.')[-1])}-{_slug(_fmt_axis_value(v))}" for k, v in changes)
+    return {"name": name, "task": task, "methods": [method], "set": _nested(changes),
+            "about": ", ".join(f"{k} = {_fmt_axis_value(v)}" for k, v in changes)}
+
+
+def map_variants(cfg: dict) -> list[dict]:
+    """The variants the claim maps train (each once, however many cells share it)."""
+    seen: dict = {}
+    for m in claim_maps(cfg):
+        for c in m["cells"]:
+            for v in (c["ae"], c["a"]):
+                if v is not None:
+                    seen.setdefault(v["name"], v)
+    return list(seen.values())
+
+
+def _get_key(section: dict, dotted: str):
+    node = section
+    for part in dotted.split("."):
+        node = node[part]
+    return node
 
 
 def all_variants(cfg: dict) -> list[dict]:
@@ -288,7 +393,7 @@ def variant_task_config(cfg: dict, name: str) -> dict:
     v = variant(cfg, name)
     merged = _deep_merge(cfg[v["task"]], v["set"])
     try:
-        return task_config(resolve({v["task"]: merged}), v["task"])
+        return task_config(resolve({v["task"]: merged}, check_maps=False), v["task"])
     except ConfigError as exc:
         raise ConfigError(f"sensitivity variant {name!r}: {exc}") from None
 

@@ -8,6 +8,13 @@ type: object
 additionalProperties: false
 default: {}
 $defs:
+  map_axis:
+    type: object
+    additionalProperties: false
+    required: [key, values]
+    properties:
+      key: {description: "A dotted key of the task's section, e.g. network.eps_max.", type: string}
+      values: {type: array, minItems: 1, items: {type: [number, string, boolean]}}
   agent:
     type: object
     additionalProperties: false
@@ -93,29 +100,45 @@ properties:
   results_dir: {description: Where runs and aggregates go (not in git)., type: string, minLength: 1, default: results}
   claim_map:
     description: >
-      `snakemake -j2 claim_map`: AE-GSBFN over a grid of two parameters (the same seeds), each cell
-      against the main A-GSBFN runs (A-GSBFN does not eliminate, so these parameters do not touch it).
+      `snakemake -j2 claim_map`: AE-GSBFN over grids of two parameters each (the same seeds). The
+      first map is rows x cols; `more` adds further maps. A cell is trained only where it differs
+      from the main runs (a cell equal to the main configuration reuses them, and identical cells
+      of two maps share their runs). Against each cell stand A-GSBFN runs of the same
+      configuration: the main ones where the map's axes are elimination parameters only (A-GSBFN
+      does not eliminate, so they do not touch it), else A-GSBFN trained with the cell's other
+      changes.
     type: object
     additionalProperties: false
     default: {}
     properties:
       task: {enum: [maze], default: maze}
       rows:
-        type: object
-        additionalProperties: false
-        required: [key, values]
+        $ref: "#/$defs/map_axis"
         default: {key: network.eps_max, values: [2.5, 5.0, 10.0, 20.0]}
-        properties:
-          key: {description: "A dotted key of the task's section.", type: string}
-          values: {type: array, minItems: 1, items: {type: number}}
       cols:
-        type: object
-        additionalProperties: false
-        required: [key, values]
+        $ref: "#/$defs/map_axis"
         default: {key: network.kappa, values: [0.5, 0.7, 0.9]}
-        properties:
-          key: {type: string}
-          values: {type: array, minItems: 1, items: {type: number}}
+      more:
+        description: Further maps, each with its own rows and cols, written to the same claim_map.md.
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, rows, cols]
+          properties:
+            name: {description: "Names the map's figure, figures/claim_map_{name}.png.", type: string, pattern: "^[a-z0-9][a-z0-9-]*$"}
+            about: {type: string}
+            rows: {$ref: "#/$defs/map_axis"}
+            cols: {$ref: "#/$defs/map_axis"}
+        default:
+          - name: t-erase
+            about: "T_erase (the age a unit must pass before it may be eliminated, Eq. 13) against eps_max, at the paper's kappa = 0.9"
+            rows: {key: network.T_erase, values: [25, 100, 400]}
+            cols: {key: network.eps_max, values: [2.5, 5.0, 20.0]}
+          - name: walls
+            about: "eps_max with moves that stop at walls (ours) or slide along them, at the paper's kappa and T_erase; A-GSBFN trained with sliding walls too"
+            rows: {key: network.eps_max, values: [2.5, 5.0, 20.0]}
+            cols: {key: env.wall_contact, values: [stop, slide]}
   baseline:
     description: >
       The fixed-grid baseline (method "grid", the "grid allocation" the paper argues against):
