@@ -17,6 +17,7 @@ include: "rules/aggregate.smk"
 include: "rules/figures.smk"
 include: "rules/report.smk"
 include: "rules/sensitivity.smk"
+include: "rules/baseline.smk"
 
 
 rule all:

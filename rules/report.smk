@@ -1,18 +1,25 @@
 rule report:
     input:
-        configs=[f"{RESULTS}/{t}/config.yaml" for t in TASKS],
+        configs=[f"{RESULTS}/{t}/config.yaml" for t in TASKS] + [f"{RESULTS}/report_config.yaml"],
         summaries=[f"{RESULTS}/{t}/summary.json" for t in TASKS],
         figures=get_figures(),
+        # The fixed-grid baseline and the maze's sensitivity variants (cheap, so part of the default
+        # pipeline): the report's baseline section and the ledger's measured effects.
+        baseline=[f"{BASELINE}/maze/summary.json", f"{FIGURES}/baseline.png"] if "maze" in TASKS else [],
+        variants=[variant_summary(n) for n in REPORT_VARIANTS],
     output:
         report(f"{REPORT}/README.md", caption="../report/paper_report.rst", category="Report"),
     params:
         gsbfn=GSBFN,
         figures_dir=lambda w, input: os.path.dirname(input.figures[0]),
         config_name=" + ".join(os.path.basename(f) for f in workflow.configfiles),
+        baseline=f"--baseline {BASELINE}/maze/summary.json" if "maze" in TASKS else "",
+        variants=" ".join(f"--variant {n} {variant_summary(n)}" for n in REPORT_VARIANTS),
     log:
         f"{RESULTS}/logs/report.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
         "{params.gsbfn} report --config {input.configs} --config-name '{params.config_name}'"
-        " --summary {input.summaries} --figures-dir {params.figures_dir} --out {output} > {log} 2>&1"
+        " --summary {input.summaries} --figures-dir {params.figures_dir} {params.baseline} {params.variants}"
+        " --out {output} > {log} 2>&1"

@@ -45,6 +45,35 @@ def test_small_pipeline_produces_every_figure_and_the_report(small_run):
     assert list((small_run / "results-small" / "benchmarks" / "train").glob("*.tsv"))
 
 
+def test_small_pipeline_reports_the_grid_baseline_and_the_measured_ledger(small_run):
+    report = (small_run / "paper_report-small" / "README.md").read_text()
+    grid = json.loads((small_run / "results-small" / "baseline" / "maze" / "summary.json").read_text())["methods"]
+    assert list(grid) == ["grid"] and grid["grid"]["seeds"] == [1, 2]
+    assert grid["grid"]["n_actor"] == [225, 225] and grid["grid"]["n_critic"] == [225, 225]
+    k = sum(grid["grid"]["success"])
+    assert f"| fixed grid | 225 ± 0 / 225 ± 0 | {k}/2 [" in report
+    assert "17,935,225 units per network" in report and "| θ̇_P [rad/s] | -8.73 | 8.73 | 11 | 1.587 |" in report
+    assert "](../figures-small/baseline.png)" in report
+    baseline_md = (small_run / "paper_report-small" / "baseline.md").read_text()
+    assert f"| fixed grid | 225 ± 0 / 225 ± 0 | {k}/2 [" in baseline_md and "](../figures-small/baseline.png)" in baseline_md
+    assert (small_run / "figures-small" / "baseline.png").read_bytes()[:4] == b"\x89PNG"
+    # The ledger's measured column: the maze variants from their summaries, the humanoid's as a link.
+    assert "| ambiguity | the paper | our choice | config key | effect of the alternative (measured) |" in report
+    slide = json.loads((small_run / "results-small" / "sensitivity" / "wall-slide" / "maze" / "summary.json")
+                       .read_text())["methods"]
+    want = (f"`wall-slide` (moves slide along walls instead of stopping): success AE {sum(slide['ae']['success'])}/2, "
+            f"A {sum(slide['a']['success'])}/2")
+    walls = next(line for line in report.splitlines() if line.startswith("| Walls |"))
+    assert want in walls
+    noise = next(line for line in report.splitlines() if line.startswith("| Exploration noise n_j(t)"))
+    assert "`noise-half`" in noise and "`noise-double`" in noise
+    m_row = next(line for line in report.splitlines() if line.startswith("| M for an 8-D state |"))
+    assert m_row.endswith("`pitch-m-small`: see [sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`) |")
+    order = next(line for line in report.splitlines() if line.startswith("| Order within a step |"))
+    assert order.endswith("| not measured |")
+    assert not (small_run / "results-small" / "sensitivity" / "pitch-m-small").exists()
+
+
 def test_rerun_is_a_no_op_and_figures_are_byte_stable(root, small_run):
     before = {n: (small_run / "figures-small" / f"{n}.png").read_bytes() for n in FIGS}
     proc = snakemake(root, small_run, "-j2", "--configfile", str(root / "configs" / "small.yaml"), "-n")
@@ -124,7 +153,8 @@ def test_slurm_profile_dry_runs_and_scales_by_config(root, tmp_path):
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-3000:]
     counts = dict(line.split()[:2] for line in out.splitlines() if line.startswith(("train ", "aggregate ")))
-    assert counts["train"] == "400"  # 100 seeds x 2 methods x 2 tasks
+    assert counts["train"] == "500"  # 100 seeds x (2 methods x 2 tasks + the maze's fixed grid)
+    assert counts["train_variant"] == "1200"  # the report's 6 maze variants x 2 methods x 100 seeds
     assert "runtime=" in out and "mem_mb=1000" in out
 
 
@@ -160,19 +190,38 @@ def test_claim_map_plans_ae_only_cells(root, tmp_path):
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-2000:]
     counts = dict(line.split()[:2] for line in out.splitlines() if line.startswith(("train_variant ", "aggregate_variant ")))
-    assert counts == {"train_variant": "24", "aggregate_variant": "12"}  # 4 x 3 cells, AE only, 2 seeds
+    # Distinct AE-only cells: eps_max x kappa 4 x 3 - 1 (the main configuration's own cell: the main
+    # runs) = 11; T_erase x eps_max 3 x 3 less its T_erase = 100 row (cells of the first map) = 6;
+    # eps_max x wall contact: 2 sliding-wall cells (the 'stop' column is the first map's, and the cell
+    # at eps_max = 5 is the sensitivity variant wall-slide, which also gives every sliding cell its
+    # A-GSBFN runs). 19 AE-only variants x 2 seeds + wall-slide's 2 methods x 2 seeds.
+    assert counts == {"train_variant": "42", "aggregate_variant": "20"}
+    assert "sensitivity/map-a-" not in out and "sensitivity/wall-slide/maze/a/seed2/run.json" in out
+    assert "seed3" not in out
 
 
 def test_claim_map_table_from_summaries(small_run, tmp_path):
     from gsbfn import config as C
     from gsbfn.sensitivity import write_claim_map
 
-    cm = C.resolve({})["claim_map"]
+    maps = C.claim_maps(C.resolve({}))
     maze = small_run / "results-small" / "maze" / "summary.json"
-    cells = [((i, j), maze) for i in range(len(cm["rows"]["values"])) for j in range(len(cm["cols"]["values"]))]
-    md, png = tmp_path / "claim_map.md", tmp_path / "claim_map.png"
-    write_claim_map(cm, maze, cells, md, png)
+    m = json.loads(maze.read_text())["methods"]
+    k = {x: sum(m[x]["success"]) for x in ("a", "ae")}
+    md = tmp_path / "claim_map.md"
+    pngs = [tmp_path / f"{cm['figure']}.png" for cm in maps]
+    write_claim_map(maps, lambda v: maze, md, pngs)
     text = md.read_text()
     assert "| network.eps_max \\ network.kappa | 0.5 | 0.7 | 0.9 |" in text
+    assert "| network.T_erase \\ network.eps_max | 2.5 | 5 | 20 |" in text
+    assert "| network.eps_max \\ env.wall_contact | stop | slide |" in text
     assert "in no cell of this grid does AE-GSBFN beat A-GSBFN" in text or "beats A-GSBFN" in text
-    assert png.read_bytes()[:4] == b"\x89PNG"
+    # The faithful cells first, with the counts of the runs given (here the small main runs everywhere).
+    faithful = text.index("## The faithful result")
+    assert faithful < text.index("## Where AE-GSBFN wins")
+    assert (f"at the paper's values (network.eps_max = 5, network.kappa = 0.9): AE-GSBFN {k['ae']}/2, "
+            f"A-GSBFN {k['a']}/2") in text
+    assert "Not mapped: the fate of an eliminated unit's weights" in text
+    assert [p.name for p in pngs] == ["claim_map.png", "claim_map_t-erase.png", "claim_map_walls.png"]
+    for png in pngs:
+        assert png.read_bytes()[:4] == b"\x89PNG"

@@ -3,7 +3,7 @@
   gsbfn train --task maze --method {a,ae,grid} --seed N --out DIR [--config FILE] [--trials N]
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
-  gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE
+  gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
 
 Bad arguments and bad configuration values end with a one-paragraph message and exit status 2;
 a numerical fault (NaN, a unit cap, a diverged simulation) with one naming trial, step and network, status 3.
@@ -90,6 +90,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--summary", required=True, nargs="+", type=Path)
     rp.add_argument("--figures-dir", required=True, type=Path)
     rp.add_argument("--out", required=True, type=Path)
+    rp.add_argument("--baseline", type=Path, default=None, help="summary.json of the fixed-grid runs")
+    rp.add_argument("--variant", nargs=2, action="append", default=[], metavar=("NAME", "SUMMARY"),
+                    help="a sensitivity variant's summary.json, for the ledger's measured effects (repeatable)")
     return ap
 
 
@@ -143,7 +146,12 @@ def _dispatch(args) -> int:
         from .report import write_report
 
         cfg = C.load_many(args.config or [])
-        write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name)
+        known = {v["name"] for v in cfg["sensitivity"]["variants"]}
+        for name, _ in args.variant:
+            if name not in known:
+                raise UsageError(f"--variant {name}: not in sensitivity.variants ({', '.join(sorted(known))})")
+        write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name,
+                     baseline=args.baseline, variants={n: Path(p) for n, p in args.variant})
         return 0
     raise UsageError(f"unknown command {args.command!r}")
 

@@ -54,6 +54,11 @@ HUMANOID_LEDGER = [
     ("'Learning succeeded'", "'learning with both AE-GSBFN and A-GSBFN succeeded'", "success.criterion",
      {"greedy_rollout": "after training, the policy without noise stands at t_total",
       "final_trial": "the last training trial stood", "last_tenth": "at least half of the last 10 % of trials stood"}),
+    ("Box of the 8-D grid count (baseline)", "grid allocation 'needs a huge number of basis functions' (argued, "
+     "not counted)", "baseline.humanoid_box",
+     "joint angles within the model's joint limits (the reachable range); rates within the commanded joint speed "
+     "u_max/dt, which the servos track; the trunk's rate too, though with the feet flat it can reach three times that "
+     "(so the count is a lower bound); trunk pitch within ±π/2, beyond which the robot lies on the floor"),
 ]
 
 # One row per ambiguity: (topic, what the paper says, config key under maze., how to describe a value)
@@ -96,7 +101,15 @@ LEDGER = [
      {"greedy_rollout": "after training, the policy without noise reaches G from S within the step limit",
       "final_trial": "the last training trial reached G",
       "last_tenth": "G reached in at least half of the last 10 % of the trials"}),
+    ("Resolution of the grid baseline", "'grid allocation' argued against, no grid given", None,
+     "units at the midpoints of a regular grid over the whole arena, spaced so that every state has max_i a_i(s) >= "
+     "a_min (A-GSBFN's coverage, Eq. 10), the budget split equally over the dimensions (the fewest units for a "
+     "large box); walls ignored; zero weights; a_min = 0 inside the learner so that Eq. (10) never fires"),
 ]
+
+# Ledger keys outside a task's section (read from the top level of the configuration).
+ROOT_SECTIONS = ("baseline",)
+SUCCESS_CRITERIA = ("greedy_rollout", "final_trial", "last_tenth")
 
 
 def _cell(text: str) -> str:
@@ -256,24 +269,82 @@ def maze_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:
     return L
 
 
-def ledger_section(cfg: dict, tasks) -> list[str]:
+def _flat_keys(d: dict, prefix: str = "") -> list[str]:
+    out = []
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        out += _flat_keys(v, key + ".") if isinstance(v, dict) else [key]
+    return out
+
+
+def ledger_variants(cfg: dict, task: str, key: str) -> list[dict]:
+    """The sensitivity variants of a task that change the ledger row's key (or keys within it)."""
+    return [v for v in cfg["sensitivity"]["variants"] if v["task"] == task
+            and any(k == key or k.startswith(key + ".") for k in _flat_keys(v["set"]))]
+
+
+def _counts(m: dict) -> str:
+    return ", ".join(f"{x.upper()} {sum(m[x]['success'])}/{len(m[x]['success'])}" for x in ("ae", "a") if x in m)
+
+
+def _units(m: dict) -> str:
+    return ", ".join(f"{x.upper()} {np.mean(m[x]['n_actor']):.0f}" for x in ("ae", "a") if x in m)
+
+
+def measured_effect(cfg: dict, task: str, key: str | None, main: dict | None, variants: dict) -> str:
+    """The ledger's 'effect of the alternative (measured)' cell: each variant's successes and actor
+    units beside the main runs' (from the variant's summary.json), or a link to sensitivity.md where
+    the variant is not part of this pipeline run (the humanoid's), or the other success readings of
+    the main runs; 'not measured' where nothing measures the alternative."""
+    if key is None:
+        return "not measured"
+    if key == "success.criterion" and main is not None:
+        cur = _get(cfg[task], key)
+        return "; ".join(f"`{c}`: " + ", ".join(f"{x.upper()} {sum(main['methods'][x]['success_' + c])}/"
+                                                  f"{len(main['methods'][x]['success_' + c])}"
+                                                  for x in ("ae", "a") if x in main["methods"])
+                         for c in SUCCESS_CRITERIA if c != cur) + " (the main runs, read otherwise)"
+    found = ledger_variants(cfg, task, key) if key.split(".")[0] not in ROOT_SECTIONS else []
+    if not found:
+        return "not measured"
+    cells = []
+    for v in found:
+        path = variants.get(v["name"])
+        if path is None or main is None:
+            cells.append(f"`{v['name']}`: see [sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`)")
+            continue
+        m = json.loads(Path(path).read_text())["methods"]
+        cells.append(f"`{v['name']}` ({v.get('about', '')}): success {_counts(m)} (main: {_counts(main['methods'])}); "
+                     f"actor units {_units(m)} (main: {_units(main['methods'])})")
+    return "; ".join(cells)
+
+
+def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | None = None) -> list[str]:
+    """The interpretation ledger; sums: task -> main summary, variants: variant name -> its summary.json
+    (the variants run by this pipeline) for the measured effect of each alternative."""
+    sums, variants = sums or {}, variants or {}
     L = ["## Interpretation ledger", "",
-         "Where the paper is ambiguous, what we chose and where to change it (keys of config.yaml).", ""]
+         "Where the paper is ambiguous, what we chose and where to change it (keys of config.yaml), and what the "
+         "alternative did where a sensitivity variant measures it (same seeds; success by the headline criterion, "
+         "actor units as the mean after the last trial).", ""]
     for task, rows in (("maze", LEDGER), ("humanoid", HUMANOID_LEDGER)):
         if task not in tasks:
             continue
-        L += [f"### {task}", "", "| ambiguity | the paper | our choice | config key |", "|---|---|---|---|"]
+        L += [f"### {task}", "", "| ambiguity | the paper | our choice | config key | effect of the alternative (measured) |",
+              "|---|---|---|---|---|"]
         for topic, paper, key, desc in rows:
             if key is None:
                 choice, keytxt = desc, "(fixed)"
             else:
-                value = _get(cfg[task], key)
+                root = key.split(".")[0] in ROOT_SECTIONS
+                value = _get(cfg if root else cfg[task], key)
                 if isinstance(desc, dict):
                     choice = f"`{_fmt_value(value)}`: {desc.get(value, '')}"
                 else:
                     choice = f"`{_fmt_value(value)}`" + (f": {desc}" if desc else "")
-                keytxt = f"`{task}.{key}`"
-            L.append("| " + " | ".join(_cell(x) for x in (topic, paper, choice, keytxt)) + " |")
+                keytxt = f"`{key}`" if root else f"`{task}.{key}`"
+            effect = measured_effect(cfg, task, key, sums.get(task), variants)
+            L.append("| " + " | ".join(_cell(x) for x in (topic, paper, choice, keytxt, effect)) + " |")
         L.append("")
     return L
 
@@ -365,7 +436,10 @@ def in_short(sums: dict) -> list[str]:
     return L
 
 
-def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml"):
+def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml",
+                 baseline: Path | None = None, variants: dict | None = None):
+    """paper_report/README.md. baseline: the grid runs' summary.json (the baseline section);
+    variants: sensitivity variant name -> summary.json, for the ledger's measured effects."""
     out = Path(out)
     fig_rel = os.path.relpath(Path(figures_dir), out.parent)
     sums = {json.loads(Path(p).read_text())["task"]: json.loads(Path(p).read_text()) for p in summaries}
@@ -382,11 +456,15 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
     L += in_short(sums)
     if "maze" in sums:
         L += maze_section(cfg, sums["maze"], fig_rel)
+        if baseline is not None:
+            from .baseline import baseline_section
+
+            L += baseline_section(cfg, sums["maze"], json.loads(Path(baseline).read_text()), fig_rel)
     if "humanoid" in sums:
         L += humanoid_section(cfg, sums["humanoid"], fig_rel)
     L += ["## Sensitivity", "",
           "How each verdict depends on the readings in the ledger below: [sensitivity.md](sensitivity.md), written by "
           "`snakemake -j2 sensitivity` (every alternative trained on the same seeds); where in the elimination "
           "parameters AE-GSBFN could beat A-GSBFN: [claim_map.md](claim_map.md) (`snakemake -j2 claim_map`).", ""]
-    L += ledger_section(cfg, sums)
+    L += ledger_section(cfg, sums, sums, variants)
     atomic_write_bytes(out, ("\n".join(L) + "\n").encode())

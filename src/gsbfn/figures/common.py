@@ -16,6 +16,7 @@ from ..files import atomic_write_bytes  # noqa: E402
 METHOD_STYLE = {
     "ae": {"label": "AE-GSBFN", "color": "#c0392b", "linestyle": "-"},
     "a": {"label": "A-GSBFN", "color": "#2c3e50", "linestyle": ":"},
+    "grid": {"label": "fixed grid", "color": "#7f8c8d", "linestyle": "--"},
 }
 ACTOR_COLOR = "#e67e22"
 CRITIC_COLOR = "#2471a3"

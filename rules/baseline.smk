@@ -1,0 +1,56 @@
+# The fixed-grid baseline (method "grid", src/gsbfn/baseline.py): the maze trained with units on a
+# covering grid, on the main runs' seeds by the main `train` rule (results/maze/grid/seed{N}),
+# aggregated apart from the main runs, and set beside A-GSBFN and AE-GSBFN, with the count an 8-D
+# grid of the same resolution would need for the humanoid. Part of `snakemake -j2`.
+localrules:
+    report_config,
+
+
+rule report_config:
+    # What the report and the baseline table read beyond the tasks' sections.
+    output:
+        f"{RESULTS}/report_config.yaml",
+    params:
+        section={"baseline": config["baseline"], "sensitivity": config["sensitivity"],
+                 "humanoid": {"network": config["humanoid"]["network"]}},
+    log:
+        f"{RESULTS}/logs/report_config.log",
+    run:
+        gconf.write_yaml(params.section, output[0])
+
+
+use rule aggregate as aggregate_baseline with:
+    input:
+        runs=[f"{d}/run.json" for d in get_baseline_run_dirs()],
+        trials=[f"{d}/trials.csv" for d in get_baseline_run_dirs()],
+    output:
+        summary=f"{BASELINE}/{{task}}/summary.json",
+        curves=f"{BASELINE}/{{task}}/curves.npz",
+    params:
+        gsbfn=GSBFN,
+        runs=get_baseline_run_dirs(),
+    log:
+        f"{RESULTS}/logs/aggregate_baseline_{{task}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/aggregate_baseline_{{task}}.tsv"
+
+
+rule baseline_table:
+    input:
+        configs=[f"{RESULTS}/maze/config.yaml", f"{RESULTS}/report_config.yaml"],
+        main=f"{RESULTS}/maze/summary.json",
+        grid=f"{BASELINE}/maze/summary.json",
+    output:
+        table=report(f"{REPORT}/baseline.md", caption="../report/baseline.rst", category="Baseline"),
+        figure=report(f"{FIGURES}/baseline.png", caption="../report/baseline.rst", category="Baseline"),
+    log:
+        f"{RESULTS}/logs/baseline_table.log",
+    run:
+        from gsbfn.baseline import write_baseline
+
+        write_baseline(gconf.load_many(input.configs), input.main, input.grid, output.table, output.figure)
+
+
+rule baseline:
+    input:
+        rules.baseline_table.output,
