@@ -160,3 +160,92 @@ def test_grid_run_files_and_determinism(tmp_path):
         assert (tmp_path / "r1" / name).read_bytes() == (tmp_path / "r2" / name).read_bytes(), name
     rows = (tmp_path / "r1" / "trials.csv").read_text().splitlines()[1:]
     assert len(rows) == 5 and all(r.split(",")[4:10] == ["225", "225", "0", "0", "0", "0"] for r in rows)
+
+
+# ---------------------------------------------------------------------- the report's part
+def _summary(methods: dict) -> dict:
+    """A summary.json of the aggregate's shape: method -> (successes of 20, actor units, critic units)."""
+    out = {}
+    for x, (k, na, nc) in methods.items():
+        ok = [True] * k + [False] * (20 - k)
+        out[x] = {"seeds": list(range(1, 21)), "trials": 1000, "criterion": "greedy_rollout", "success": ok,
+                  "success_greedy_rollout": ok, "success_final_trial": [True] * (k // 2) + [False] * (20 - k // 2), "success_last_tenth": [True] * 20,
+                  "n_actor": [na] * 20, "n_critic": [nc] * 20}
+    return {"task": "maze", "methods": out}
+
+
+def test_baseline_table_values():
+    from scipy import stats
+
+    from gsbfn.baseline import baseline_section
+
+    cfg = C.resolve({})
+    main = _summary({"a": (18, 285, 286), "ae": (13, 245, 242)})
+    grid = _summary({"grid": (20, 225, 225)})
+    text = "\n".join(baseline_section(cfg, main, grid, "../figures"))
+    p_a = stats.fisher_exact([[20, 0], [18, 2]]).pvalue
+    p_ae = stats.fisher_exact([[20, 0], [13, 7]]).pvalue
+    lo, hi = stats.binomtest(20, 20).proportion_ci(method="wilson")
+    assert f"| fixed grid | 225 ± 0 / 225 ± 0 | 20/20 [{lo:.2f}, {hi:.2f}] | {p_a:.3f} | {p_ae:.3f} |" in text
+    p = stats.fisher_exact([[18, 2], [13, 7]]).pvalue
+    assert f"| A-GSBFN | 285 ± 0 / 286 ± 0 | 18/20 [" in text and f"| — | {p:.3f} |" in text
+    assert "start with 225 units (15 × 15, spacing 0.467 × 0.467)" in text
+    assert "**17,935,225 units per network** (7 × 11 × 5 × 11 × 5 × 11 × 7 × 11)" in text
+    assert "| θ_W [rad] | -2.01 | 1.22 | 7 | 0.461 |" in text and "| θ_K [rad] | 0 | 2.09 | 5 | 0.419 |" in text
+    assert "![fixed grid vs A-GSBFN and AE-GSBFN](../figures/baseline.png)" in text
+
+
+def test_ledger_measured_effects(tmp_path):
+    import json
+
+    from gsbfn.report import ledger_section
+
+    cfg = C.resolve({})
+    main = _summary({"a": (18, 285, 286), "ae": (13, 245, 242)})
+    slide = tmp_path / "slide.json"
+    slide.write_text(json.dumps(_summary({"a": (17, 300, 301), "ae": (9, 250, 251)})))
+    lines = ledger_section(cfg, ["maze", "humanoid"], {"maze": main}, {"wall-slide": slide})
+    row = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    assert row["Walls"].endswith("| `wall-slide` (moves slide along walls instead of stopping): success AE 9/20, "
+                                 "A 17/20 (main: AE 13/20, A 18/20); actor units AE 250, A 300 (main: AE 245, A 285) |")
+    # A variant not given (not run) is a link, never a number; no variant: "not measured".
+    assert row["Reward sign, Eq. (14)"].endswith("| `reward-as-printed`: see [sensitivity.md](sensitivity.md) "
+                                                 "(`snakemake -j2 sensitivity`) |")
+    assert row["Traces at trial start"].endswith("| not measured |")
+    assert row["'Achieved G' (18/20 vs 9/20)"].endswith(
+        "| `final_trial`: AE 6/20, A 9/20; `last_tenth`: AE 20/20, A 20/20 (the main runs, read otherwise) |")
+    assert row["Box of the 8-D grid count (baseline)"].startswith(
+        "| Box of the 8-D grid count (baseline) | grid allocation")
+    assert "| `baseline.humanoid_box` |" in row["Box of the 8-D grid count (baseline)"]
+    assert row["M for an 8-D state"].endswith("`pitch-m-small`: see [sensitivity.md](sensitivity.md) "
+                                              "(`snakemake -j2 sensitivity`) |")
+
+
+# ---------------------------------------------------------------------- claim-map axes
+def test_claim_map_axes_are_checked_with_the_key_named():
+    more = [{"name": "x", "rows": {"key": "network.T_erasee", "values": [1]}, "cols": {"key": "network.kappa", "values": [0.5]}}]
+    with pytest.raises(C.ConfigError, match=r"claim_map.more\[0\].rows.key: 'network.T_erasee' is not a key of the maze section"):
+        C.resolve({"claim_map": {"more": more}})
+    more[0]["rows"] = {"key": "env.wall_contact", "values": ["stop", "glide"]}
+    with pytest.raises(C.ConfigError, match=r"claim_map.more\[0\].rows.values: 'glide' is not a valid maze.env.wall_contact"):
+        C.resolve({"claim_map": {"more": more}})
+    with pytest.raises(C.ConfigError, match=r"claim_map.cols.key: 'layout' is a whole section"):
+        C.resolve({"claim_map": {"cols": {"key": "layout", "values": [1]}}})
+    with pytest.raises(C.ConfigError, match=r"claim_map.more: names must be unique"):
+        C.resolve({"claim_map": {"more": [{"name": "a", "rows": {"key": "network.kappa", "values": [0.5]},
+                                           "cols": {"key": "network.eps_max", "values": [1.0]}}] * 2}})
+
+
+def test_claim_map_cells_reuse_main_and_variant_runs():
+    maps = C.claim_maps(C.resolve({}))
+    first, t_erase, walls = maps
+    cell = {c["cell"]: c for c in first["cells"]}
+    assert cell[(1, 2)]["ae"] is None and cell[(1, 2)]["a"] is None  # eps_max 5, kappa 0.9: the main runs
+    assert cell[(0, 0)]["ae"]["set"] == {"network": {"eps_max": 2.5, "kappa": 0.5}} and cell[(0, 0)]["a"] is None
+    # T_erase = 100 is the main value: that row's cells are the first map's cells.
+    assert {c["ae"]["name"] for c in t_erase["cells"] if c["cell"][0] == 1 and c["ae"]} == {"map-ae-eps-max-2-5",
+                                                                                            "map-ae-eps-max-20"}
+    slide = [c for c in walls["cells"] if c["cell"][1] == 1]
+    assert {c["a"]["name"] for c in slide} == {"wall-slide"} and all(c["a"] is None for c in walls["cells"]
+                                                                        if c["cell"][1] == 0)
+    assert walls["main_values"] == (5.0, "stop")
