@@ -135,6 +135,7 @@ class NetIndex(NamedTuple):
     meta: np.ndarray  # int64 [number of active rows, clock (AE steps in this call)]
     geom: np.ndarray  # float64 [x0, y0, 1/hx, 1/hy, NEAR_RADIUS^2]
     dims: np.ndarray  # int64 [nx, ny, enabled (0: no grid), slots needed (after an overflow)]
+    ct: np.ndarray  # (dim, cap) the centres transposed: the full scan runs along units (SIMD)
 
 
 class MazeConst(NamedTuple):
@@ -282,13 +283,22 @@ def _finish_features(buf, nc, q_max, cut):
 
 
 @njit(cache=True)
-def features_full(net, con, buf, s):
-    """Features of state s over every live unit (the order of the rows)."""
+def features_full(net, con, ix, buf, s):
+    """Features of state s over every live unit (the order of the rows). log a_i as _log_act
+    computes it, the same operations in the same order, one dimension at a time over all units."""
     n = net.state[NS_N]
+    q = buf.cand_q
     for i in range(n):
-        buf.cand_q[i] = _log_act(net.c, i, s, con.m)
+        q[i] = 0.0
+    for j in range(ix.ct.shape[0]):
+        sj, mj, row = s[j], con.m[j], ix.ct[j]
+        for i in range(n):
+            d = (sj - row[i]) * mj
+            q[i] += d * d
+    for i in range(n):
+        q[i] *= -0.5  # log a_i(s) = -1/2 ||M (s - c_i)||^2                      Eq. (9)
         buf.cand_rows[i] = i
-    _finish_features(buf, n, _max(buf.cand_q, n), con.cut)
+    _finish_features(buf, n, _max(q, n), con.cut)
 
 
 @njit(cache=True, inline="always")
@@ -327,7 +337,7 @@ def features(net, con, ix, buf, s):
     with log a_i >= log max_k a_k - cut is among them; if not, rho doubles (until the box holds
     the whole grid)."""
     if ix.dims[2] == 0 or net.state[NS_N] == 0:
-        features_full(net, con, buf, s)
+        features_full(net, con, ix, buf, s)
         return
     g = ix.geom
     nx, ny = ix.dims[0], ix.dims[1]
@@ -382,8 +392,12 @@ def output(w, buf, o):
 # ====================================================================== the grid
 @njit(cache=True)
 def grid_build(net, ix):
-    """Fill the grid from the live units, each cell in row order. Returns True, or False when a
-    cell overflows; dims[3] is then the number of slots per cell needed."""
+    """Fill the grid from the live units, each cell in row order (and ix.ct, the transposed
+    centres, for the full scan). Returns True, or False when a cell overflows; dims[3] is then
+    the number of slots per cell needed."""
+    for i in range(net.state[NS_N]):
+        for j in range(net.c.shape[1]):
+            ix.ct[j, i] = net.c[i, j]
     ix.dims[3] = 0
     if ix.dims[2] == 0:
         return True
@@ -522,6 +536,7 @@ def allocate(net, con, ix, s):
         return -1
     for j in range(net.c.shape[1]):
         net.c[n, j] = s[j]  # c_i = s(t)                                     Eq. (10)
+        ix.ct[j, n] = s[j]
     for o in range(net.w.shape[1]):
         net.w[n, o] = 0.0  # omega_i = 0
     net.e[n] = 0.0
@@ -541,6 +556,7 @@ def remove(net, ix, i):
     last = net.state[NS_N] - 1
     for j in range(net.c.shape[1]):
         net.c[i, j] = net.c[last, j]
+        ix.ct[j, i] = ix.ct[j, last]
     for o in range(net.w.shape[1]):
         net.w[i, o] = net.w[last, o]
     net.e[i] = net.e[last]
@@ -911,6 +927,8 @@ def maze_trial(maze, ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_
 def learner_begin(actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc, s, with_actor):
     """A trial's start (and its resumption after a network grew): active rows and ages of both
     networks, the critic's features of s into fc and, with_actor, the actor's into fa."""
+    grid_build(actor, actor_ix)  # (no grid here: the transposed centres)
+    grid_build(critic, critic_ix)
     activity_begin(actor, actor_ix)
     activity_begin(critic, critic_ix)
     features(critic, critic_c, critic_ix, fc, s)
@@ -1015,9 +1033,10 @@ class NetSide:
                 self._bufs = (_feat_buf(cap), _feat_buf(cap))
                 self._cell_of = np.zeros(cap, dtype=np.int64)
                 self._rows = [np.zeros(cap, dtype=np.int64) for _ in range(4)]  # hits, act, pos, birth
+                self._ct = np.zeros((net.dim, cap))
             self._arrays = NetArrays(*now, self.state)
             self._index = NetIndex(self.count, self.cell_rows, self.cell_c, self._cell_of, *self._rows,
-                                   self.meta, self.geom, self.dims)
+                                   self.meta, self.geom, self.dims, self._ct)
             self._views_of = now
         return self._arrays, self._index, self._bufs[0], self._bufs[1]
 

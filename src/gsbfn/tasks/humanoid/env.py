@@ -208,23 +208,16 @@ class HumanoidStandUpEnv(gym.Env):
         self._sole_y0 = -f.foot_width / 2
         self._sole_wid = f.foot_width
         self._world: Any = None
+        self._make_skeletons()
         self.reset()
 
     # ------------------------------------------------------------------ world construction
 
-    def _build_world(self) -> None:
-        """A fresh world (FACTS: world.reset() + setPositions is not bit-identical)."""
+    def _make_skeletons(self) -> None:
+        """The floor, the chair and the robot in its sitting pose with its actuators set up:
+        made once, cloned into each fresh world (a clone costs a quarter of parsing the URDF)."""
         p = self.params
-        world = dart.simulation.World()
-        world.setTimeStep(p.physics_dt)
-        world.setGravity([0.0, 0.0, -9.81])
-        world.setCollisionDetector(_DETECTORS[p.collision_detector]())
-        opts = world.getDeactivationOptions()  # resting bodies would fall asleep and ignore
-        opts.mEnabled = False  # commands; the seated robot rests at first
-        world.setDeactivationOptions(opts)
-        for name, box in model.scene_boxes().items():
-            world.addSkeleton(_static_box(name, box))
-
+        self._statics = [_static_box(name, box) for name, box in model.scene_boxes().items()]
         robot = dart.utils.DartLoader().parseSkeleton(str(model.URDF_PATH))
         dof_names = [robot.getDof(i).getName() for i in range(robot.getNumDofs())]
         q = np.zeros(robot.getNumDofs())
@@ -248,10 +241,7 @@ class HumanoidStandUpEnv(gym.Env):
                 joint.setForceUpperLimit(0, tau)
             else:
                 joint.setActuatorType(_ACT.LOCKED)
-        world.addSkeleton(robot)
-
-        # Handles the step loop uses, fetched once per world.
-        self._world, self._robot = world, robot
+        self._template = robot
         idx = {n: i for i, n in enumerate(dof_names)}
         # Command slots in action order, each joint pair left then right.
         self._cmd_idx = np.array([idx[f"{s}_{j}"] for j in _DRIVEN for s in "lr"])
@@ -259,9 +249,29 @@ class HumanoidStandUpEnv(gym.Env):
         self._obs_r = np.array([idx[f"r_{j}"] for j in _DRIVEN])
         self._joint_idx = np.array([idx[n] for n in model.JOINT_NAMES])  # for pose()
         self._cmd = np.zeros(robot.getNumDofs())
-        self._trunk = robot.getBodyNode("trunk")
         assert robot.getRootBodyNode().getName() == "trunk"  # _observe reads it off the free joint
         self._trunk_pose = np.zeros((3, 4))  # its world pose, written by _observe
+
+    def _build_world(self) -> None:
+        """A fresh world with clones of the skeletons (FACTS: world.reset() + setPositions is
+        not bit-identical; a fresh world of clones is, and equals one of freshly parsed ones)."""
+        p = self.params
+        world = dart.simulation.World()
+        world.setTimeStep(p.physics_dt)
+        world.setGravity([0.0, 0.0, -9.81])
+        world.setCollisionDetector(_DETECTORS[p.collision_detector]())
+        opts = world.getDeactivationOptions()  # resting bodies would fall asleep and ignore
+        opts.mEnabled = False  # commands; the seated robot rests at first
+        world.setDeactivationOptions(opts)
+        for skel in self._statics:
+            world.addSkeleton(skel.clone())
+        robot = self._template.clone()
+        world.addSkeleton(robot)
+
+        # Handles the step loop uses, fetched once per world.
+        self._world, self._robot = world, robot
+        self._trunk = robot.getBodyNode("trunk")
+        self._object_code: dict[Any, int] = {}  # see _contacts
         self._feet = [robot.getBodyNode(n) for n in model.FEET]
         self._shaped = [(n, robot.getBodyNode(n)) for n in model.SHAPED_LINKS]
         # Shape -> contact code: body index (feet are 0 and 1), or a static body. Keyed by the
@@ -351,12 +361,8 @@ class HumanoidStandUpEnv(gym.Env):
         pressure = [[0.0] * 4, [0.0] * 4]
         foot_on_ground = [False, False]
         ground_touch = False
-        code = self._shape_code
         feet = None
-        for c in self._world.getLastCollisionResult().getContacts():
-            a = code[c.collisionObject1.getShape()]
-            b = code[c.collisionObject2.getShape()]
-            body, other = (b, a) if a < 0 else (a, b)
+        for c, body, other in self._contacts():
             if body < 0:
                 continue  # floor against chair
             if body >= 2:  # not a foot
@@ -385,15 +391,30 @@ class HumanoidStandUpEnv(gym.Env):
         self._foot_on_ground = foot_on_ground
         self._ground_touch = ground_touch
 
+    def _contacts(self):
+        """The last step's contacts as (contact, body, other): body the robot's body code (feet
+        0 and 1) or a static body's (< 0) when no robot body is involved, other the code of
+        what it touches. Codes are cached by collision object: pybind11 hands back one Python
+        object per live collision object, and this world's dict keeps them alive, so a contact
+        costs two lookups instead of two getShape() calls (~1 µs)."""
+        code, obj_code = self._shape_code, self._object_code
+        out = []
+        for c in self._world.getLastCollisionResult().getContacts():
+            o1, o2 = c.collisionObject1, c.collisionObject2
+            a = obj_code.get(o1)
+            if a is None:
+                a = obj_code[o1] = code[o1.getShape()]
+            b = obj_code.get(o2)
+            if b is None:
+                b = obj_code[o2] = code[o2.getShape()]
+            out.append((c, b, a) if a < 0 else (c, a, b))
+        return out
+
     def _contacts_only(self) -> None:
         """The contact tests of _sense without the pressures (``info_sensors=False``)."""
         foot_on_ground = [False, False]
         ground_touch = False
-        code = self._shape_code
-        for c in self._world.getLastCollisionResult().getContacts():
-            a = code[c.collisionObject1.getShape()]
-            b = code[c.collisionObject2.getShape()]
-            body, other = (b, a) if a < 0 else (a, b)
+        for _, body, other in self._contacts():
             if other != _GROUND or body < 0:
                 continue  # against the chair, or floor against chair
             if body >= 2:
