@@ -215,7 +215,7 @@ def test_ledger_measured_effects(tmp_path):
     assert row["'Achieved G' (18/20 vs 9/20)"].endswith(
         "| `final_trial`: AE 6/20, A 9/20; `last_tenth`: AE 20/20, A 20/20 (the main runs, read otherwise) |")
     assert row["Box of the 8-D grid count (baseline)"].startswith(
-        "| Box of the 8-D grid count (baseline) | grid allocation")
+        "| Box of the 8-D grid count (baseline) | 'grid or incremental allocation")
     assert "| `baseline.humanoid_box` |" in row["Box of the 8-D grid count (baseline)"]
     assert row["M for an 8-D state"].endswith("`pitch-m-small`: see [sensitivity.md](sensitivity.md) "
                                               "(`snakemake -j2 sensitivity`) |")

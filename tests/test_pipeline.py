@@ -152,7 +152,8 @@ def test_slurm_profile_dry_runs_and_scales_by_config(root, tmp_path):
                      "--configfile", str(root / "configs" / "small.yaml"), "--config", "seeds=100")
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-3000:]
-    counts = dict(line.split()[:2] for line in out.splitlines() if line.startswith(("train ", "aggregate ")))
+    counts = dict(line.split()[:2] for line in out.splitlines()
+                  if line.startswith(("train ", "aggregate ", "train_variant ")))
     assert counts["train"] == "500"  # 100 seeds x (2 methods x 2 tasks + the maze's fixed grid)
     assert counts["train_variant"] == "1200"  # the report's 6 maze variants x 2 methods x 100 seeds
     assert "runtime=" in out and "mem_mb=1000" in out

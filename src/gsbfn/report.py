@@ -54,8 +54,8 @@ HUMANOID_LEDGER = [
     ("'Learning succeeded'", "'learning with both AE-GSBFN and A-GSBFN succeeded'", "success.criterion",
      {"greedy_rollout": "after training, the policy without noise stands at t_total",
       "final_trial": "the last training trial stood", "last_tenth": "at least half of the last 10 % of trials stood"}),
-    ("Box of the 8-D grid count (baseline)", "grid allocation 'needs a huge number of basis functions' (argued, "
-     "not counted)", "baseline.humanoid_box",
+    ("Box of the 8-D grid count (baseline)", "'grid or incremental allocation method[s] ... may cause the curse "
+     "of dimensionality' (abstract); no count given", "baseline.humanoid_box",
      "joint angles within the model's joint limits (the reachable range); rates within the commanded joint speed "
      "u_max/dt, which the servos track; the trunk's rate too, though with the feet flat it can reach three times that "
      "(so the count is a lower bound); trunk pitch within ±π/2, beyond which the robot lies on the floor"),
@@ -101,7 +101,8 @@ LEDGER = [
      {"greedy_rollout": "after training, the policy without noise reaches G from S within the step limit",
       "final_trial": "the last training trial reached G",
       "last_tenth": "G reached in at least half of the last 10 % of the trials"}),
-    ("Resolution of the grid baseline", "'grid allocation' argued against, no grid given", None,
+    ("Resolution of the grid baseline", "'prepare and allocate basis functions in advance ... If dimensionality "
+     "increases, these approaches easily break down' (Sec. 1); no grid given", None,
      "units at the midpoints of a regular grid over the whole arena, spaced so that every state has max_i a_i(s) >= "
      "a_min (A-GSBFN's coverage, Eq. 10), the budget split equally over the dimensions (the fewest units for a "
      "large box); walls ignored; zero weights; a_min = 0 inside the learner so that Eq. (10) never fires"),
@@ -436,6 +437,12 @@ def in_short(sums: dict) -> list[str]:
     return L
 
 
+def _grid_count(cfg: dict) -> int:
+    from .baseline import humanoid_grid
+
+    return humanoid_grid(cfg).count
+
+
 def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml",
                  baseline: Path | None = None, variants: dict | None = None):
     """paper_report/README.md. baseline: the grid runs' summary.json (the baseline section);
@@ -454,6 +461,12 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
          f"- Configuration: `{cfg_name}` (sha256 of the resolved task configuration "
          f"`{hashlib.sha256(cfg_text.encode()).hexdigest()[:16]}`); its values are in the ledger below", ""]
     L += in_short(sums)
+    if baseline is not None and "maze" in sums:
+        g = json.loads(Path(baseline).read_text())["methods"]["grid"]
+        L[-1:-1] = [f"- **fixed grid** (maze, the grid allocation the paper argues against): G reached in "
+                    f"{sum(g['success'])}/{len(g['success'])} runs with {int(np.mean(g['n_actor']))} units per network, "
+                    "placed before training; the humanoid's 8-D state would need "
+                    f"{_grid_count(cfg):,} at the same resolution (baseline section)."]
     if "maze" in sums:
         L += maze_section(cfg, sums["maze"], fig_rel)
         if baseline is not None:
