@@ -137,7 +137,7 @@ def write_claim_map(maps: list[dict], summary_of, out_md: Path, out_pngs: list[P
         own_a = any(cell["a"] is not None for cell in m["cells"])
         L += [f"## `{rk}` × `{ck}`", ""]
         if m.get("about"):
-            L += [m["about"][0].upper() + m["about"][1:] + ".", ""]
+            L += [f"What the map varies: {m['about']}.", ""]
         L += [f"AE-GSBFN successes" + (" / A-GSBFN successes of the same configuration" if own_a else "")
               + f" (Fisher p), rows `{rk}`, columns `{ck}`"
               + ("" if own_a else f"; A-GSBFN (main runs): {c['ka'].flat[0]}/{c['na'].flat[0]}") + ":", "",
