@@ -104,6 +104,7 @@ def _check_claim_maps(cfg: dict):
     names = [m["name"] for m in cfg["claim_map"].get("more", [])]
     if len(set(names)) != len(names):
         raise ConfigError(f"claim_map.more: names must be unique, got {names}")
+    valid: set = set()  # (key, value) pairs already tried (the maps share many)
     for n, m in enumerate(_map_axes(cfg)):
         where = "claim_map" if n == 0 else f"claim_map.more[{n - 1}]"
         for axis in ("rows", "cols"):
@@ -115,11 +116,14 @@ def _check_claim_maps(cfg: dict):
             if isinstance(current, (dict, list)):
                 raise ConfigError(f"{where}.{axis}.key: {key!r} is a whole section; name one value in it")
             for val in m[axis]["values"]:
+                if (key, canonical(val)) in valid or val == current:
+                    continue
                 try:
                     resolve({task: _deep_merge(cfg[task], _nested([(key, val)]))}, check_maps=False)
                 except ConfigError as exc:
                     raise ConfigError(f"{where}.{axis}.values: {val!r} is not a valid {task}.{key}: "
                                       f"{str(exc).splitlines()[-1].strip()}") from None
+                valid.add((key, canonical(val)))
 
 
 def load(path: str | Path | None) -> dict:
