@@ -328,18 +328,19 @@ def bare_dart_us(tk: Task, actions: list) -> float:
     return total / steps * 1e6
 
 
-def humanoid_step_cost(quick: bool) -> dict:
+def humanoid_step_cost(quick: bool, sizes: tuple | None = None, trials: int | None = None) -> dict:
     """The training loop (learner + DART env + run_trial's bookkeeping) against bare DART
-    stepping of the same motions, with N units per network pre-allocated at visited states."""
+    stepping of the same motions, with N units per network pre-allocated at visited states.
+    A-GSBFN, so that N does not collapse (AE-GSBFN eliminates most of a crowd of new units)."""
     import copy
 
     cfg = C.resolve({})
-    sizes = (300,) if quick else (300, 1000, 2000)
-    trials = 4 if quick else 10
+    sizes = sizes or ((300,) if quick else (300, 1000, 2000))
+    trials = trials or (4 if quick else 10)
     rows = []
     for n_units in sizes:
         tk = make_task("humanoid", cfg)
-        base = make_agent("humanoid", "ae", cfg, 8, tk.u_max, tk.dt)
+        base = make_agent("humanoid", "a", cfg, 8, tk.u_max, tk.dt)
         noise = NoiseSource(cfg["humanoid"]["agent"]["noise"], tk.env.max_episode_steps, base.k,
                             np.random.default_rng(1))
         states = visited_states(tk, base, noise, 4 * n_units)
@@ -372,7 +373,7 @@ def humanoid_step_cost(quick: bool) -> dict:
     for r in rows:
         lines.append(f"| {r['n_per_network']} | {r['bare_numba']} | {r['numba']} | ×{r['ratio_numba']} | "
                      f"{r['numpy']} | ×{r['ratio_numpy']} |")
-    return {"title": "Humanoid control step (10 ms = 5 DART steps of 2 ms; learning AE-GSBFN, units pre-allocated "
+    return {"title": "Humanoid control step (10 ms = 5 DART steps of 2 ms; learning A-GSBFN, units pre-allocated "
                      "at visited states)", "rows": rows, "table": "\n".join(lines),
             "note": f"{trials} trials per measurement from the sitting start, minima over repeats (each repeat: "
                     "new trials, timed as the loop, then replayed as bare DART); the "
@@ -409,9 +410,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m gsbfn.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("benchmarks"), help="directory for results.json / results.md")
     ap.add_argument("--quick", action="store_true", help="fewer steps and trials (a rough look)")
-    ap.add_argument("--only", nargs="*", choices=[f.__name__ for f in SECTIONS], help="run only these sections")
+    ap.add_argument("--only", nargs="*", choices=[f.__name__ for f in SECTIONS],
+                    help="run only these sections; the others keep their results from DIR/results.json")
     args = ap.parse_args(argv)
     results = {"machine_at_start": machine(), "quick": args.quick, "sections": {}}
+    old = args.out / "results.json"
+    if args.only and old.exists():
+        kept = json.loads(old.read_text())
+        results["sections"] = {k: {**v, "machine_at_start": v.get("machine_at_start", kept["machine_at_start"])}
+                               for k, v in kept["sections"].items() if k not in args.only}
     print(f"machine: {results['machine_at_start']}", flush=True)
     for section in SECTIONS:
         if args.only and section.__name__ not in args.only:
@@ -419,6 +426,7 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         res = section(args.quick)
         res["seconds"] = round(time.perf_counter() - t0, 1)
+        res["machine_at_start"] = results["machine_at_start"]
         results["sections"][section.__name__] = res
         print(f"\n## {res['title']}\n\n{res['table']}\n{res.get('note', '')}\n", flush=True)
     results["load_average_at_end"] = [round(v, 2) for v in os.getloadavg()]
@@ -430,8 +438,12 @@ def main(argv=None) -> int:
           f"Load average at start {m['load_average_1_5_15']}, at end {results['load_average_at_end']}: "
           f"{m['note']}.", "", "Reproduce: `python -m gsbfn.bench` (about a minute and a half; `--quick`: half a "
           "minute). Times are µs per control step, learner and env together.", ""]
-    for res in results["sections"].values():
+    for name in [f.__name__ for f in SECTIONS if f.__name__ in results["sections"]]:
+        res = results["sections"][name]
         md += [f"## {res['title']}", "", res["table"], ""]
+        m = res["machine_at_start"]
+        if m is not results["machine_at_start"]:
+            md += [f"(Measured in an earlier run: load average at start {m['load_average_1_5_15']}.)", ""]
         if res.get("note"):
             md += [res["note"] + ".", ""]
     (args.out / "results.md").write_text("\n".join(md))

@@ -1,0 +1,34 @@
+"""The benchmark command runs and reports what it measured (never a time: only its shape)."""
+
+import json
+
+import pytest
+
+from gsbfn import bench
+
+
+def test_humanoid_step_cost_compares_the_loop_with_bare_dart_on_the_same_motions():
+    res = bench.humanoid_step_cost(True, sizes=(12,), trials=1)
+    (row,) = res["rows"]
+    assert row["n_per_network"] == 12 and row["n_actor_end_numba"] >= 12  # A-GSBFN: N only grows
+    for backend in ("numpy", "numba"):
+        assert row[backend] > 0 and row[f"bare_{backend}"] > 0
+        assert row[f"ratio_{backend}"] == pytest.approx(row[backend] / row[f"bare_{backend}"], rel=0.01)
+    assert "| 12 |" in res["table"]
+
+
+def test_only_keeps_the_other_sections(tmp_path, monkeypatch):
+    old = {"machine_at_start": {"load_average_1_5_15": [9, 9, 9]}, "sections": {
+        "growth": {"title": "kept", "rows": [], "table": "| kept |"},
+        "training_run": {"title": "replaced", "rows": [], "table": "| old |"}}}
+    (tmp_path / "results.json").write_text(json.dumps(old))
+    def training_run(quick):
+        return {"title": "new", "rows": [1], "table": "| new |"}
+
+    monkeypatch.setattr(bench, "SECTIONS", (bench.maze_step_cost, bench.growth, training_run))
+    assert bench.main(["--out", str(tmp_path), "--only", "training_run"]) == 0
+    out = json.loads((tmp_path / "results.json").read_text())
+    assert out["sections"]["growth"]["table"] == "| kept |"
+    assert out["sections"]["training_run"]["rows"] == [1]
+    md = (tmp_path / "results.md").read_text()
+    assert md.index("| kept |") < md.index("| new |") and "earlier run" in md
