@@ -63,7 +63,17 @@ def get_figures():
 
 
 def get_final_outputs():
-    return get_figures() + get_baseline_outputs() + [f"{REPORT}/README.md"]
+    # The aggregated results are targets too: the figures and the report are committed, so in a
+    # fresh clone (no results/) only these missing files make `snakemake -j2` retrain and redraw.
+    return (get_figures() + get_baseline_outputs() + [f"{REPORT}/README.md"]
+            + get_result_summaries())
+
+
+def get_result_summaries():
+    summaries = [f"{RESULTS}/{t}/summary.json" for t in TASKS]
+    if "maze" in TASKS:
+        summaries.append(f"{BASELINE}/maze/summary.json")
+    return summaries + [variant_summary(n) for n in REPORT_VARIANTS]
 
 
 # Sensitivity variants (rules/sensitivity.smk).
