@@ -17,6 +17,19 @@ def test_humanoid_step_cost_compares_the_loop_with_bare_dart_on_the_same_motions
     assert "| 12 |" in res["table"]
 
 
+def test_humanoid_overhead_splits_the_loop_into_parts_that_add_up():
+    res = bench.humanoid_overhead(True, sizes=(12,), trials=1)
+    (row,) = res["rows"]
+    parts = [k for k, _ in bench.OVERHEAD_PARTS]
+    assert parts[0] == "physics" and parts[-1] == "loop"
+    assert sum(row[k] for k in parts) == pytest.approx(row["total"], abs=0.5)  # rounded to 0.1 each
+    assert all(row[k] > 0 for k in ("physics", "reset", "act", "learn"))  # timed: never free
+    assert row["physics"] > row["act"]  # five DART steps cost more than one compiled act at N = 12
+    assert row["ratio"] == pytest.approx(row["total"] / row["physics"], rel=0.01)
+    assert row["steps"] > 0 and row["n_actor_end"] >= 12
+    assert res["table"].count("\n") == 2 and "| 12 |" in res["table"]
+
+
 def test_only_keeps_the_other_sections(tmp_path, monkeypatch):
     old = {"machine_at_start": {"load_average_1_5_15": [9, 9, 9]}, "sections": {
         "growth": {"title": "kept", "rows": [], "table": "| kept |"},

@@ -19,6 +19,9 @@ Sections:
                   learner, DART env, bookkeeping) with N = 300, 1000, 2000 units per network
                   pre-allocated at visited states (--quick: 300), against bare DART stepping
                   (world.step() alone) replaying the very same actions: the floor, and the ratio;
+  humanoid_overhead
+                  where a control step of the compiled training loop goes: DART's steps, the
+                  env's Python around them, the reset, the learner's act and learn, the loop;
   humanoid_training_run
                   a humanoid `train` run (100 trials; --quick: 10) as training_run.
 
@@ -328,6 +331,20 @@ def bare_dart_us(tk: Task, actions: list) -> float:
     return total / steps * 1e6
 
 
+def _humanoid_setup(cfg: dict, n_units: int):
+    """The humanoid task, an A-GSBFN learner with n_units per network allocated at states the
+    untrained policy visits, and its noise source."""
+    tk = make_task("humanoid", cfg)
+    base = make_agent("humanoid", "a", cfg, 8, tk.u_max, tk.dt)
+    noise = NoiseSource(cfg["humanoid"]["agent"]["noise"], tk.env.max_episode_steps, base.k,
+                        np.random.default_rng(1))
+    states = visited_states(tk, base, noise, 4 * n_units)
+    for net in (base.actor, base.critic):
+        for s in states[np.random.default_rng(2).choice(len(states), n_units, replace=False)]:
+            net.allocate(s)
+    return tk, base, noise
+
+
 def humanoid_step_cost(quick: bool, sizes: tuple | None = None, trials: int | None = None) -> dict:
     """The training loop (learner + DART env + run_trial's bookkeeping) against bare DART
     stepping of the same motions, with N units per network pre-allocated at visited states.
@@ -339,14 +356,7 @@ def humanoid_step_cost(quick: bool, sizes: tuple | None = None, trials: int | No
     trials = trials or (4 if quick else 10)
     rows = []
     for n_units in sizes:
-        tk = make_task("humanoid", cfg)
-        base = make_agent("humanoid", "a", cfg, 8, tk.u_max, tk.dt)
-        noise = NoiseSource(cfg["humanoid"]["agent"]["noise"], tk.env.max_episode_steps, base.k,
-                            np.random.default_rng(1))
-        states = visited_states(tk, base, noise, 4 * n_units)
-        for net in (base.actor, base.critic):
-            for s in states[np.random.default_rng(2).choice(len(states), n_units, replace=False)]:
-                net.allocate(s)
+        tk, base, noise = _humanoid_setup(cfg, n_units)
         row = {"n_per_network": n_units}
         for backend in ("numpy", "numba"):
             run = _trial_fn(backend)
@@ -383,13 +393,90 @@ def humanoid_step_cost(quick: bool, sizes: tuple | None = None, trials: int | No
 
 
 
+class _Clock:
+    """Passes everything through to obj, timing the calls of the named methods into spent."""
+
+    def __init__(self, obj, names, spent: dict):
+        self._obj = obj
+        for name in names:
+            def timed(*a, _f=getattr(obj, name), _name=name, **k):
+                t0 = time.perf_counter()
+                out = _f(*a, **k)
+                spent[_name] += time.perf_counter() - t0
+                return out
+
+            setattr(self, name, timed)
+
+    def __getattr__(self, name):
+        return getattr(self._obj, name)
+
+
+OVERHEAD_PARTS = (("physics", "DART's world.step() calls (bare DART, the floor)"),
+                  ("env", "the env's step around them: commands, observation, contact tests"),
+                  ("reset", "the env's reset: a fresh world per trial, per step of the trial"),
+                  ("act", "the learner's act (Eqs. 1, 3, 6 and the noise)"),
+                  ("learn", "the learner's learn (Eqs. 2, 4, 5, 7-13: TD error, updates, allocation)"),
+                  ("loop", "run_trial around them: pose for the recording, checks, events"))
+
+
+def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | None = None) -> dict:
+    """Where a control step of the training loop goes (compiled learner), N units per network:
+    the same trials run plainly (the total), then with the env's and the learner's methods
+    timed, then their actions replayed as bare DART; what the timers do not cover is the loop."""
+    import copy
+
+    cfg = C.resolve({})
+    sizes = sizes or ((300,) if quick else (300, 1000, 2000))
+    trials = trials or (4 if quick else 10)
+    rows = []
+    for n_units in sizes:
+        tk, base, noise = _humanoid_setup(cfg, n_units)
+        K.run_trial_fast(tk, copy.deepcopy(base), noise.trial(), True)  # compile / load the cache
+        best = None
+        for _ in range(2 if quick else 3):
+            noises = [noise.trial() for _ in range(trials)]
+            agent = copy.deepcopy(base)
+            t0, steps = time.perf_counter(), 0
+            for z in noises:
+                steps += K.run_trial_fast(tk, agent, z, True).steps
+            total = time.perf_counter() - t0
+            spent = dict.fromkeys(("reset", "step", "begin_trial", "act", "learn", "end_trial"), 0.0)
+            timed_task = dataclasses.replace(tk, env=_Clock(tk.env, ("reset", "step"), spent))
+            learner = _ActionLog(_Clock(K.compiled_agent(copy.deepcopy(base), "numba"),
+                                        ("begin_trial", "act", "learn", "end_trial"), spent))
+            timed_steps = sum(run_trial(timed_task, learner, z, True).steps for z in noises)
+            assert timed_steps == steps, "the timed trials went another way"
+            physics = bare_dart_us(tk, learner.actions)
+            us = {k: v / steps * 1e6 for k, v in spent.items()}
+            row = {"total": total / steps * 1e6, "physics": physics, "env": us["step"] - physics,
+                   "reset": us["reset"], "act": us["act"],
+                   "learn": us["learn"] + us["begin_trial"] + us["end_trial"]}
+            row["loop"] = row["total"] - sum(row[k] for k, _ in OVERHEAD_PARTS if k != "loop")
+            if best is None or row["total"] < best["total"]:
+                best = row
+        rows.append({"n_per_network": n_units, "steps": steps, "n_actor_end": agent.actor.n,
+                     **{k: round(v, 1) for k, v in best.items()},
+                     "ratio": round(best["total"] / best["physics"], 3)})
+    head = ["N per network", "total µs/step", "ratio"] + [k for k, _ in OVERHEAD_PARTS]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        parts = [f"{r[k]} ({100 * r[k] / r['total']:.0f} %)" for k, _ in OVERHEAD_PARTS]
+        lines.append(f"| {r['n_per_network']} | {r['total']} | ×{r['ratio']} | " + " | ".join(parts) + " |")
+    legend = "; ".join(f"{k}: {v}" for k, v in OVERHEAD_PARTS)
+    return {"title": "Where a humanoid control step goes (compiled learner, A-GSBFN, units pre-allocated at visited "
+                     "states)", "rows": rows, "table": "\n".join(lines),
+            "note": f"{trials} trials per repeat, the repeat with the least total of {2 if quick else 3}; µs per "
+                    f"control step and share of the total; {legend} (the total minus the timed parts, so it also "
+                    "holds the timers' own cost, about 0.2 µs per timed call, and the action log's)"}
+
+
 def humanoid_training_run(quick: bool) -> dict:
     rows = _training_runs("humanoid", 10 if quick else 100, ("numba",))
     return {"title": "A training run (gsbfn.train.train, humanoid, AE-GSBFN, seed 1, recording on), fresh process",
             "rows": rows, "table": _training_table(rows), "note": _TRAINING_NOTE}
 
 
-SECTIONS = (maze_step_cost, growth, training_run, humanoid_step_cost, humanoid_training_run)
+SECTIONS = (maze_step_cost, growth, training_run, humanoid_step_cost, humanoid_overhead, humanoid_training_run)
 
 
 # ---------------------------------------------------------------------- driver
