@@ -22,7 +22,8 @@ def test_humanoid_overhead_splits_the_loop_into_parts_that_add_up():
     (row,) = res["rows"]
     parts = [k for k, _ in bench.OVERHEAD_PARTS]
     assert parts[0] == "physics" and parts[-1] == "loop"
-    assert sum(row[k] for k in parts) == pytest.approx(row["total"], abs=0.5)  # rounded to 0.1 each
+    assert sum(row[k] for k in parts) == pytest.approx(row["timed_total"], abs=0.5)  # rounded to 0.1 each
+    assert row["loop"] > 0 and 0 < row["kept"] <= row["n_actor_end"]
     assert all(row[k] > 0 for k in ("physics", "reset", "act", "learn"))  # timed: never free
     assert row["physics"] > row["act"]  # five DART steps cost more than one compiled act at N = 12
     assert row["ratio"] == pytest.approx(row["total"] / row["physics"], rel=0.01)

@@ -89,6 +89,21 @@ def test_rerun_is_a_no_op_and_figures_are_byte_stable(root, small_run):
     assert proc.returncode == 0 and (small_run / "paper_report-small" / "README.md").read_bytes() == report
 
 
+def test_figures_and_report_without_results_are_rebuilt(root, small_run, tmp_path):
+    """As in a fresh clone: the committed figures and report are there, results/ is not; the
+    workflow must retrain and redraw rather than find nothing to do."""
+    import shutil
+
+    for d in ("figures-small", "paper_report-small"):
+        shutil.copytree(small_run / d, tmp_path / d)
+    proc = snakemake(root, tmp_path, "-n", "-j1", "--configfile", str(root / "configs" / "small.yaml"))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = proc.stdout
+    assert "Nothing to be done" not in out
+    for rule in ("train", "aggregate", "maze_figure", "humanoid_figure", "report"):
+        assert f"rule {rule}:" in out, rule
+
+
 def test_another_wall_layout_plans_without_code_changes(root, tmp_path):
     other = tmp_path / "other.yaml"
     other.write_text(yaml.safe_dump({

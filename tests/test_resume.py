@@ -42,6 +42,34 @@ def test_extending_a_finished_run_equals_a_longer_run(tmp_path, cfg, reference):
     assert same_files(tmp_path, reference)
 
 
+def test_a_resumed_run_reports_the_time_of_all_its_sittings(tmp_path, cfg):
+    short = C.resolve({**cfg, "maze": {**cfg["maze"], "trials": 25}})
+    import pickle
+
+    first = train("maze", "ae", 5, tmp_path, short, progress=None)
+    assert first["wall_time_s"] == first["wall_time_this_sitting_s"]
+    carried = pickle.loads((tmp_path / CHECKPOINT).read_bytes())["history"].wall_s
+    assert 0 < carried <= first["wall_time_s"]  # the trials' time, without the outputs written after
+    run = train("maze", "ae", 5, tmp_path, cfg, progress=None)
+    # The first sitting's time up to its last checkpoint (trial 25) is carried over.
+    assert run["wall_time_s"] == pytest.approx(run["wall_time_this_sitting_s"] + carried, abs=2e-3)
+    steps = run["summary"]["total_steps"]
+    assert run["us_per_step"] == pytest.approx(1e6 * run["wall_time_s"] / steps, rel=1e-3)
+
+
+def test_a_checkpoint_without_the_sittings_time_leaves_it_unknown(tmp_path, cfg):
+    import pickle
+
+    short = C.resolve({**cfg, "maze": {**cfg["maze"], "trials": 25}})
+    train("maze", "ae", 5, tmp_path, short, progress=None)
+    state = pickle.loads((tmp_path / CHECKPOINT).read_bytes())
+    del state["history"].__dict__["wall_s"]  # as a checkpoint written before wall_s existed
+    (tmp_path / CHECKPOINT).write_bytes(pickle.dumps(state))
+    run = train("maze", "ae", 5, tmp_path, cfg, progress=None)
+    assert run["resumed_from_trial"] == 25
+    assert run["wall_time_s"] is None and run["us_per_step"] is None and run["wall_time_this_sitting_s"] > 0
+
+
 def test_a_checkpoint_of_another_configuration_is_not_resumed(tmp_path, cfg, reference):
     other = C.resolve({**cfg, "maze": {**cfg["maze"], "network": {"kappa": 0.5}}})
     train("maze", "ae", 5, tmp_path, other, trials=14, progress=None)

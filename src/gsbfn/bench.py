@@ -411,6 +411,19 @@ class _Clock:
         return getattr(self._obj, name)
 
 
+class _KeptLog(_ActionLog):
+    """An _ActionLog of a compiled learner that also counts the units in the actor's sums."""
+
+    def __init__(self, learner):
+        super().__init__(learner)
+        self.kept = 0
+
+    def act(self, s, n):
+        u = super().act(s, n)
+        self.kept += int(self.learner._fa.kept[0])
+        return u
+
+
 OVERHEAD_PARTS = (("physics", "DART's world.step() calls (bare DART, the floor)"),
                   ("env", "the env's step around them: commands, observation, contact tests"),
                   ("reset", "the env's reset: a fresh world per trial, per step of the trial"),
@@ -421,8 +434,9 @@ OVERHEAD_PARTS = (("physics", "DART's world.step() calls (bare DART, the floor)"
 
 def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | None = None) -> dict:
     """Where a control step of the training loop goes (compiled learner), N units per network:
-    the same trials run plainly (the total), then with the env's and the learner's methods
-    timed, then their actions replayed as bare DART; what the timers do not cover is the loop."""
+    the same trials run plainly (the total), again with the env's and the learner's methods
+    timed (the parts; what the timers do not cover is the loop), then their actions replayed as
+    bare DART (the physics, out of the env's step)."""
     import copy
 
     cfg = C.resolve({})
@@ -442,32 +456,40 @@ def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | Non
             total = time.perf_counter() - t0
             spent = dict.fromkeys(("reset", "step", "begin_trial", "act", "learn", "end_trial"), 0.0)
             timed_task = dataclasses.replace(tk, env=_Clock(tk.env, ("reset", "step"), spent))
-            learner = _ActionLog(_Clock(K.compiled_agent(copy.deepcopy(base), "numba"),
-                                        ("begin_trial", "act", "learn", "end_trial"), spent))
+            learner = _KeptLog(_Clock(K.compiled_agent(copy.deepcopy(base), "numba"),
+                                      ("begin_trial", "act", "learn", "end_trial"), spent))
+            t0 = time.perf_counter()
             timed_steps = sum(run_trial(timed_task, learner, z, True).steps for z in noises)
+            timed_total = time.perf_counter() - t0
             assert timed_steps == steps, "the timed trials went another way"
+            kept = learner.kept / steps
             physics = bare_dart_us(tk, learner.actions)
             us = {k: v / steps * 1e6 for k, v in spent.items()}
-            row = {"total": total / steps * 1e6, "physics": physics, "env": us["step"] - physics,
+            row = {"total": total / steps * 1e6, "timed_total": timed_total / steps * 1e6, "physics": physics, "env": us["step"] - physics,
                    "reset": us["reset"], "act": us["act"],
-                   "learn": us["learn"] + us["begin_trial"] + us["end_trial"]}
-            row["loop"] = row["total"] - sum(row[k] for k, _ in OVERHEAD_PARTS if k != "loop")
+                   "learn": us["learn"] + us["begin_trial"] + us["end_trial"], "kept": kept}
+            row["loop"] = row["timed_total"] - sum(row[k] for k, _ in OVERHEAD_PARTS if k != "loop")
             if best is None or row["total"] < best["total"]:
                 best = row
         rows.append({"n_per_network": n_units, "steps": steps, "n_actor_end": agent.actor.n,
                      **{k: round(v, 1) for k, v in best.items()},
                      "ratio": round(best["total"] / best["physics"], 3)})
-    head = ["N per network", "total µs/step", "ratio"] + [k for k, _ in OVERHEAD_PARTS]
+    head = (["N per network", "units in the actor's sums", "total µs/step", "ratio", "timed total"]
+            + [k for k, _ in OVERHEAD_PARTS])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        parts = [f"{r[k]} ({100 * r[k] / r['total']:.0f} %)" for k, _ in OVERHEAD_PARTS]
-        lines.append(f"| {r['n_per_network']} | {r['total']} | ×{r['ratio']} | " + " | ".join(parts) + " |")
+        parts = [f"{r[k]} ({100 * r[k] / r['timed_total']:.0f} %)" for k, _ in OVERHEAD_PARTS]
+        lines.append(f"| {r['n_per_network']} | {r['kept']:.0f} ({100 * r['kept'] / r['n_actor_end']:.0f} %) | "
+                     f"{r['total']} | ×{r['ratio']} | {r['timed_total']} | " + " | ".join(parts) + " |")
     legend = "; ".join(f"{k}: {v}" for k, v in OVERHEAD_PARTS)
     return {"title": "Where a humanoid control step goes (compiled learner, A-GSBFN, units pre-allocated at visited "
                      "states)", "rows": rows, "table": "\n".join(lines),
-            "note": f"{trials} trials per repeat, the repeat with the least total of {2 if quick else 3}; µs per "
-                    f"control step and share of the total; {legend} (the total minus the timed parts, so it also "
-                    "holds the timers' own cost, about 0.2 µs per timed call, and the action log's)"}
+            "note": f"{trials} trials per repeat, the repeat with the least total of {2 if quick else 3}; units in "
+                    "the actor's sums: the mean number of units per step with a_i >= e^-36 max_k a_k (and their "
+                    "share of the units at the end); total: the trials run plainly, ratio: total / physics; timed total: "
+                    "the same trials with the timers; the parts in µs per control step and their share of the timed "
+                    f"total: {legend} (the timed total minus the timed parts, so it also holds the timers' own cost, "
+                    "about 0.2 µs per timed call, and the action log's)"}
 
 
 def humanoid_training_run(quick: bool) -> dict:

@@ -265,9 +265,16 @@ def maze_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:
             L.append(f"| {x} | {seed} | {'yes' if e['success'][i] else 'no'} | "
                      f"{'yes' if e['success_greedy_rollout'][i] else 'no'} | "
                      f"{'yes' if e['success_final_trial'][i] else 'no'} | {e['success_rate_last_tenth'][i]:.2f} | "
-                     f"{e['n_actor'][i]} | {e['n_critic'][i]} | {e['wall_time_s'][i]:.1f} | {e['us_per_step'][i]:.1f} |")
+                     f"{e['n_actor'][i]} | {e['n_critic'][i]} | {_timing(e, i)} |")
     L.append("")
     return L
+
+
+def _timing(e: dict, i: int) -> str:
+    """Run i's wall time (every sitting of a resumed run) and µs per step; "—" where a run was
+    resumed from a checkpoint that did not keep the earlier sittings' time."""
+    w, us = e["wall_time_s"][i], e["us_per_step"][i]
+    return "— | —" if w is None else f"{w:.1f} | {us:.1f}"
 
 
 def _flat_keys(d: dict, prefix: str = "") -> list[str]:
@@ -409,7 +416,7 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:
         e = m[x]
         for i, seed in enumerate(e["seeds"]):
             L.append(f"| {x} | {seed} | {'yes' if e['success'][i] else 'no'} | {e['n_actor'][i]} | {e['n_critic'][i]} | "
-                     f"{e['wall_time_s'][i]:.1f} | {e['us_per_step'][i]:.1f} |")
+                     f"{_timing(e, i)} |")
     L.append("")
     return L
 

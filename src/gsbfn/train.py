@@ -266,6 +266,9 @@ class History:
     seen: set = field(default_factory=set)
     global_step: int = 0
     latest: tuple | None = None  # (trial, path, rewards) of the latest trial
+    # Seconds spent making the history so far, summed over the sittings of a resumed run (None:
+    # a checkpoint from before this was kept, so earlier sittings' time is unknown).
+    wall_s: float | None = 0.0
 
 
 # Keys of a task's section that do not change what is learned: a checkpoint made under other
@@ -345,9 +348,12 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         agent.load_state_dict(state["agent"])
         rng.bit_generator.state = state["rng"]
         hist, start = state["history"], state["trial"] + 1
+        if "wall_s" not in vars(hist):  # (the class default would read as 0 s)
+            hist.wall_s = None
         if progress is not None:
             print(f"[{task}/{method}/seed{seed}] resuming after trial {state['trial']} from {CHECKPOINT}",
                   file=progress, flush=True)
+    earlier_s = hist.wall_s
 
     for trial in range(start, n_trials + 1):
         res = run_one(tk, agent, noise.trial(), learn=True, trial=trial)
@@ -368,6 +374,8 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
                   f"success rate (last {len(recent)}) {rate:.2f}, units actor {agent.actor.n} "
                   f"critic {agent.critic.n}", file=progress, flush=True)
         if trial % every_ckpt == 0 or trial == n_trials:
+            if earlier_s is not None:
+                hist.wall_s = earlier_s + time.perf_counter() - t0
             save_checkpoint(out, key, trial, agent, rng, hist)
 
     greedy = run_one(tk, agent, None, learn=False)
@@ -414,13 +422,17 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         write_recording(task, method, seed, env, hist.rows, hist.events, motions, greedy, stride,
                         out / "recording.rrd")
 
-    wall = time.perf_counter() - t0
+    wall = time.perf_counter() - t0  # this sitting
+    total = None if earlier_s is None else earlier_s + wall
     run = {
         "task": task, "method": method, "seed": seed, "trials": n_trials,
         "summary": summary, "success_criterion": criterion,
         "config": cfg, "versions": package_versions(), "code_revision": git_revision(),
         "resumed_from_trial": None if state is None else state["trial"],
-        "wall_time_s": round(wall, 3), "us_per_step": round(1e6 * wall / max(1, hist.global_step), 3),
+        # The whole run's (every sitting's) time; us_per_step divides it by all the run's steps.
+        "wall_time_s": None if total is None else round(total, 3),
+        "us_per_step": None if total is None else round(1e6 * total / max(1, hist.global_step), 3),
+        "wall_time_this_sitting_s": round(wall, 3),
     }
     atomic_write_json(out / "run.json", run)
     return run
