@@ -345,15 +345,19 @@ def _humanoid_setup(cfg: dict, n_units: int):
     return tk, base, noise
 
 
+def _humanoid_plan(quick: bool, sizes: tuple | None, trials: int | None):
+    """The default configuration, the N per network, trials per repeat and repeats of a humanoid section."""
+    return (C.resolve({}), sizes or ((300,) if quick else (300, 1000, 2000)), trials or (4 if quick else 10),
+            2 if quick else 3)
+
+
 def humanoid_step_cost(quick: bool, sizes: tuple | None = None, trials: int | None = None) -> dict:
     """The training loop (learner + DART env + run_trial's bookkeeping) against bare DART
     stepping of the same motions, with N units per network pre-allocated at visited states.
     A-GSBFN, so that N does not collapse (AE-GSBFN eliminates most of a crowd of new units)."""
     import copy
 
-    cfg = C.resolve({})
-    sizes = sizes or ((300,) if quick else (300, 1000, 2000))
-    trials = trials or (4 if quick else 10)
+    cfg, sizes, trials, repeats = _humanoid_plan(quick, sizes, trials)
     rows = []
     for n_units in sizes:
         tk, base, noise = _humanoid_setup(cfg, n_units)
@@ -362,7 +366,7 @@ def humanoid_step_cost(quick: bool, sizes: tuple | None = None, trials: int | No
             run = _trial_fn(backend)
             run(tk, copy.deepcopy(base), noise.trial(), True)  # compile / load the cache
             loops, bares = [], []
-            for _ in range(2 if quick else 3):
+            for _ in range(repeats):
                 agent = copy.deepcopy(base)
                 noises = [noise.trial() for _ in range(trials)]
                 t0, steps = time.perf_counter(), 0
@@ -439,15 +443,13 @@ def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | Non
     bare DART (the physics, out of the env's step)."""
     import copy
 
-    cfg = C.resolve({})
-    sizes = sizes or ((300,) if quick else (300, 1000, 2000))
-    trials = trials or (4 if quick else 10)
+    cfg, sizes, trials, repeats = _humanoid_plan(quick, sizes, trials)
     rows = []
     for n_units in sizes:
         tk, base, noise = _humanoid_setup(cfg, n_units)
         K.run_trial_fast(tk, copy.deepcopy(base), noise.trial(), True)  # compile / load the cache
         best = None
-        for _ in range(2 if quick else 3):
+        for _ in range(repeats):
             noises = [noise.trial() for _ in range(trials)]
             agent = copy.deepcopy(base)
             t0, steps = time.perf_counter(), 0
@@ -484,7 +486,7 @@ def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | Non
     legend = "; ".join(f"{k}: {v}" for k, v in OVERHEAD_PARTS)
     return {"title": "Where a humanoid control step goes (compiled learner, A-GSBFN, units pre-allocated at visited "
                      "states)", "rows": rows, "table": "\n".join(lines),
-            "note": f"{trials} trials per repeat, the repeat with the least total of {2 if quick else 3}; units in "
+            "note": f"{trials} trials per repeat, the repeat with the least total of {repeats}; units in "
                     "the actor's sums: the mean number of units per step with a_i >= e^-36 max_k a_k (and their "
                     "share of the units at the end); total: the trials run plainly, ratio: total / physics; timed total: "
                     "the same trials with the timers; the parts in µs per control step and their share of the timed "
