@@ -16,7 +16,7 @@ Sections:
                   recording.rrd;
   humanoid_step_cost
                   us per 10 ms control step of the humanoid training loop (train.run_trial:
-                  learner, DART env, bookkeeping) with N = 300, 1000, 2000 units per network
+                  learner, DART env, bookkeeping) with N = 300, 1000, 2000, 4000 units per network
                   pre-allocated at visited states (--quick: 300), against bare DART stepping
                   (world.step() alone) replaying the very same actions: the floor, and the ratio;
   humanoid_overhead
@@ -347,7 +347,7 @@ def _humanoid_setup(cfg: dict, n_units: int):
 
 def _humanoid_plan(quick: bool, sizes: tuple | None, trials: int | None):
     """The default configuration, the N per network, trials per repeat and repeats of a humanoid section."""
-    return (C.resolve({}), sizes or ((300,) if quick else (300, 1000, 2000)), trials or (4 if quick else 10),
+    return (C.resolve({}), sizes or ((300,) if quick else (300, 1000, 2000, 4000)), trials or (4 if quick else 10),
             2 if quick else 3)
 
 
