@@ -96,6 +96,14 @@ def test_recording_holds_the_expected_entities(cli_run):
     kept = np.load(out / "motions.npz")["trials"]
     assert {1, 5, 10, 12} <= set(kept.tolist())
     assert found["/maze/path"] == len(kept)
+    # The live units: once per trial in which the network changed (not at every event's step).
+    import csv
+
+    with open(out / "trials.csv") as f:
+        rows = list(csv.DictReader(f))
+    for net in ("actor", "critic"):
+        changed = sum(1 for r in rows if int(r[f"alloc_{net}"]) + int(r[f"elim_{net}"]) > 0)
+        assert changed > 0 and found[f"/maze/{net}/units"] == changed, net
 
 
 def test_recording_is_reproducible(tmp_path, cfg):

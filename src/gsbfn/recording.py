@@ -6,17 +6,20 @@ Common to both tasks:
   trial/return, trial/steps       per trial
 Maze:
   maze/walls, maze/start, maze/goal      static scene
-  maze/actor/units, maze/critic/units    basis centres, logged anew at each step where that
-                                         network allocated or eliminated a unit
+  maze/actor/units, maze/critic/units    basis centres, logged anew after each trial in which
+                                         that network allocated or eliminated a unit (at the
+                                         step of its last event; each event has its text line)
   maze/path, maze/greedy_path            the agent's path in recorded trials / after training
 Humanoid:
   world/scene/{ground,chair}      static boxes
   world/robot/{body}              each body's transform per recorded frame, its boxes static
-  units/actor, units/critic       basis centres projected to (theta_W, theta_K, theta_A)
+  units/actor, units/critic       basis centres projected to (theta_W, theta_K, theta_A), logged
+                                  as the maze's
   motion/height/{trial,greedy}, motion/reward/{trial,greedy}   per step of recorded trials
   motion/height/final_per_trial
 Timelines: `trial` (1, 2, ...) and `step` (global control step, continuing over trials).
-The log_time timeline is off and chunks are cut by size, so the same run gives the same data
+The log_time timeline is off and chunks are cut by size (and at a flush every FLUSH_EVERY
+trials, which bounds the memory waiting for the encoder), so the same run gives the same data
 (`rerun rrd compare` agrees; the bytes differ only in the row ids, which embed the wall clock).
 """
 
@@ -29,6 +32,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+FLUSH_EVERY = 10  # trials
 NET_COLORS = {"actor": (230, 120, 30), "critic": (40, 110, 220)}
 SUCCESS_COLOR, FAIL_COLOR = (20, 160, 60), (120, 120, 120)
 
@@ -71,9 +75,9 @@ class Recorder:
         self.rec.set_time("trial", sequence=trial)
         self.rec.set_time("step", sequence=step)
 
-    def events(self, events, trial: int, step: int, live: dict):
-        """One step's allocations / eliminations: a text line each, and the changed networks'
-        live centres (`live`: network -> {unit id: centre}, updated here) logged anew."""
+    def events(self, events, trial: int, step: int, live: dict) -> set:
+        """One step's allocations / eliminations: a text line each at that step; `live` (network
+        -> {unit id: centre}) is updated. Returns the networks that changed."""
         self._at(trial, step)
         changed = set()
         for net, kind, uid, centre, detail in events:
@@ -85,6 +89,11 @@ class Recorder:
             else:
                 del live[net][uid]
             changed.add(net)
+        return changed
+
+    def live_units(self, trial: int, step: int, live: dict, changed: set):
+        """The changed networks' live centres, logged anew at (trial, step)."""
+        self._at(trial, step)
         for name in sorted(changed):
             units = live[name]
             self.units(name, np.array(list(units.values())) if units else np.zeros((0, self.dim)))
@@ -226,12 +235,18 @@ def write_recording(task: str, method: str, seed: int, env, rows, events, motion
     i = 0
     step0 = 0
     for row in rows:
+        changed, last_step = set(), None
         while i < len(events) and events[i][0] == row["trial"]:
             j = i
             while j < len(events) and events[j][:2] == events[i][:2]:
                 j += 1
-            rec.events([e[2:] for e in events[i:j]], row["trial"], events[i][1], live)
+            last_step = events[i][1]
+            changed |= rec.events([e[2:] for e in events[i:j]], row["trial"], last_step, live)
             i = j
+        if changed:  # once per trial: logged at every event step, a 3000-trial humanoid run
+            rec.live_units(row["trial"], last_step, live, changed)  # held ~40 M points
+        if row["trial"] % FLUSH_EVERY == 0:
+            rec.rec.flush()  # bounds what waits in memory for the encoder
         motion = motions.get(row["trial"])
         if motion is None:
             rec.trial(row, step0)
