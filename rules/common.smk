@@ -38,9 +38,10 @@ wildcard_constraints:
 
 
 # Seconds of one training trial, measured on the 2-core reference machine with -j2 (the benchmark:
-# files under results/benchmarks/train/): maze ~0.05 s (1000 trials in ~50 s), humanoid ~0.5 s
-# at 300 trials, growing with the number of units. The SLURM profile asks for 3x that, plus 10 min.
-TRIAL_SECONDS = {"maze": 0.05, "humanoid": 0.5}
+# files under results/benchmarks/train/ of the default configuration): maze at most 0.018 s
+# (1000 trials in at most 18 s), humanoid at most 0.145 s (3000 trials in 200-440 s; a trial's cost
+# grows with the number of units). The SLURM profile asks for 3x that, plus 10 min.
+TRIAL_SECONDS = {"maze": 0.02, "humanoid": 0.15}
 
 
 def get_train_runtime(wildcards):

@@ -28,7 +28,7 @@ rule train:
         gsbfn=GSBFN,
     resources:
         runtime=get_train_runtime,
-        mem_mb=1000,  # measured peak RSS of a training job: about 210 MB
+        mem_mb=1000,  # measured peak RSS of a training job: at most about 415 MB (3000 humanoid trials)
     log:
         f"{RESULTS}/logs/train/{{task}}_{{method}}_seed{{seed}}.log",
     benchmark:
