@@ -26,7 +26,7 @@ def test_humanoid_overhead_splits_the_loop_into_parts_that_add_up():
     assert row["loop"] > 0 and 0 < row["kept"] <= row["n_actor_end"]
     assert all(row[k] > 0 for k in ("physics", "reset", "act", "learn"))  # timed: never free
     assert row["physics"] > row["act"]  # five DART steps cost more than one compiled act at N = 12
-    assert row["ratio"] == pytest.approx(row["total"] / row["physics"], rel=0.01)
+    assert row["ratio"] == pytest.approx(row["timed_total"] / row["physics"], rel=0.01)
     assert row["steps"] > 0 and row["n_actor_end"] >= 12
     assert res["table"].count("\n") == 2 and "| 12 |" in res["table"]
 

@@ -398,12 +398,13 @@ def humanoid_step_cost(quick: bool, sizes: tuple | None = None, trials: int | No
 
 
 class _Clock:
-    """Passes everything through to obj, timing the calls of the named methods into spent."""
+    """Passes everything through to obj, timing the calls of the named methods into
+    spent[prefix + name]."""
 
-    def __init__(self, obj, names, spent: dict):
+    def __init__(self, obj, names, spent: dict, prefix: str = ""):
         self._obj = obj
         for name in names:
-            def timed(*a, _f=getattr(obj, name), _name=name, **k):
+            def timed(*a, _f=getattr(obj, name), _name=prefix + name, **k):
                 t0 = time.perf_counter()
                 out = _f(*a, **k)
                 spent[_name] += time.perf_counter() - t0
@@ -428,7 +429,21 @@ class _KeptLog(_ActionLog):
         return u
 
 
-OVERHEAD_PARTS = (("physics", "DART's world.step() calls (bare DART, the floor)"),
+class _TimedEnv(_Clock):
+    """The env with reset and step timed, and the step() of each fresh world it builds (as
+    spent["world_step"])."""
+
+    def __init__(self, env, spent: dict):
+        super().__init__(env, ("reset", "step"), spent)
+        self._timed_reset, self._spent = self.__dict__.pop("reset"), spent  # (else it hides reset below)
+
+    def reset(self, **kw):
+        out = self._timed_reset(**kw)
+        self._obj._world = _Clock(self._obj._world, ("step",), self._spent, prefix="world_")
+        return out
+
+
+OVERHEAD_PARTS = (("physics", "DART's world.step() calls (the floor), timed inside the env's step"),
                   ("env", "the env's step around them: commands, observation, contact tests"),
                   ("reset", "the env's reset: a fresh world per trial, per step of the trial"),
                   ("act", "the learner's act (Eqs. 1, 3, 6 and the noise)"),
@@ -438,9 +453,8 @@ OVERHEAD_PARTS = (("physics", "DART's world.step() calls (bare DART, the floor)"
 
 def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | None = None) -> dict:
     """Where a control step of the training loop goes (compiled learner), N units per network:
-    the same trials run plainly (the total), again with the env's and the learner's methods
-    timed (the parts; what the timers do not cover is the loop), then their actions replayed as
-    bare DART (the physics, out of the env's step)."""
+    the same trials run plainly (the total), then again with DART's world.step(), the env's and
+    the learner's methods timed (the parts; what the timers do not cover is the loop)."""
     import copy
 
     cfg, sizes, trials, repeats = _humanoid_plan(quick, sizes, trials)
@@ -456,8 +470,8 @@ def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | Non
             for z in noises:
                 steps += K.run_trial_fast(tk, agent, z, True).steps
             total = time.perf_counter() - t0
-            spent = dict.fromkeys(("reset", "step", "begin_trial", "act", "learn", "end_trial"), 0.0)
-            timed_task = dataclasses.replace(tk, env=_Clock(tk.env, ("reset", "step"), spent))
+            spent = dict.fromkeys(("reset", "step", "world_step", "begin_trial", "act", "learn", "end_trial"), 0.0)
+            timed_task = dataclasses.replace(tk, env=_TimedEnv(tk.env, spent))
             learner = _KeptLog(_Clock(K.compiled_agent(copy.deepcopy(base), "numba"),
                                       ("begin_trial", "act", "learn", "end_trial"), spent))
             t0 = time.perf_counter()
@@ -465,33 +479,34 @@ def humanoid_overhead(quick: bool, sizes: tuple | None = None, trials: int | Non
             timed_total = time.perf_counter() - t0
             assert timed_steps == steps, "the timed trials went another way"
             kept = learner.kept / steps
-            physics = bare_dart_us(tk, learner.actions)
             us = {k: v / steps * 1e6 for k, v in spent.items()}
-            row = {"total": total / steps * 1e6, "timed_total": timed_total / steps * 1e6, "physics": physics, "env": us["step"] - physics,
+            row = {"total": total / steps * 1e6, "timed_total": timed_total / steps * 1e6,
+                   "physics": us["world_step"], "env": us["step"] - us["world_step"],
                    "reset": us["reset"], "act": us["act"],
                    "learn": us["learn"] + us["begin_trial"] + us["end_trial"], "kept": kept}
             row["loop"] = row["timed_total"] - sum(row[k] for k, _ in OVERHEAD_PARTS if k != "loop")
-            if best is None or row["total"] < best["total"]:
+            if best is None or row["timed_total"] < best["timed_total"]:
                 best = row
         rows.append({"n_per_network": n_units, "steps": steps, "n_actor_end": agent.actor.n,
                      **{k: round(v, 1) for k, v in best.items()},
-                     "ratio": round(best["total"] / best["physics"], 3)})
-    head = (["N per network", "units in the actor's sums", "total µs/step", "ratio", "timed total"]
+                     "ratio": round(best["timed_total"] / best["physics"], 3)})
+    head = (["N per network", "units in the actor's sums", "untimed µs/step", "timed µs/step", "ratio"]
             + [k for k, _ in OVERHEAD_PARTS])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         parts = [f"{r[k]} ({100 * r[k] / r['timed_total']:.0f} %)" for k, _ in OVERHEAD_PARTS]
         lines.append(f"| {r['n_per_network']} | {r['kept']:.0f} ({100 * r['kept'] / r['n_actor_end']:.0f} %) | "
-                     f"{r['total']} | ×{r['ratio']} | {r['timed_total']} | " + " | ".join(parts) + " |")
+                     f"{r['total']} | {r['timed_total']} | ×{r['ratio']} | " + " | ".join(parts) + " |")
     legend = "; ".join(f"{k}: {v}" for k, v in OVERHEAD_PARTS)
     return {"title": "Where a humanoid control step goes (compiled learner, A-GSBFN, units pre-allocated at visited "
                      "states)", "rows": rows, "table": "\n".join(lines),
-            "note": f"{trials} trials per repeat, the repeat with the least total of {repeats}; units in "
+            "note": f"{trials} trials per repeat, the repeat with the least timed total of {repeats}; units in "
                     "the actor's sums: the mean number of units per step with a_i >= e^-36 max_k a_k (and their "
-                    "share of the units at the end); total: the trials run plainly, ratio: total / physics; timed total: "
-                    "the same trials with the timers; the parts in µs per control step and their share of the timed "
+                    "share of the units at the end); untimed: the trials run plainly; timed: the same trials with the "
+                    "timers, ratio: timed / physics (one run: the machine's speed drifts by up to 20 % between "
+                    "runs of the same trials); the parts in µs per control step and their share of the timed "
                     f"total: {legend} (the timed total minus the timed parts, so it also holds the timers' own cost, "
-                    "about 0.2 µs per timed call, and the action log's)"}
+                    "about 0.2 µs per timed call, and the action log's; physics holds its timer's, 5 calls per step)"}
 
 
 def humanoid_training_run(quick: bool) -> dict:
@@ -504,12 +519,32 @@ SECTIONS = (maze_step_cost, growth, training_run, humanoid_step_cost, humanoid_o
 
 
 # ---------------------------------------------------------------------- driver
+def busy_cpus(seconds: float = 2.0) -> float | None:
+    """CPUs' worth of work other processes did over the last `seconds` (Linux /proc/stat; None
+    elsewhere). Unlike the load average, it does not lag behind work that just ended."""
+    def sample():
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+        return sum(v), v[3] + v[4]  # total, idle + iowait
+
+    try:
+        t0, i0 = sample()
+        time.sleep(seconds)
+        t1, i1 = sample()
+    except (OSError, ValueError, IndexError):
+        return None
+    return (os.cpu_count() or 1) * (1.0 - (i1 - i0) / max(1, t1 - t0))
+
+
 def machine() -> dict:
     import numba
 
     load = [round(v, 2) for v in os.getloadavg()]
-    busy = load[0] > 0.5  # before the benchmark starts: someone else's work
+    others = busy_cpus()
+    # Before the benchmark starts: someone else's work.
+    busy = others > 0.25 if others is not None else load[0] > 0.5
     return {"cpus": os.cpu_count(), "load_average_1_5_15": load,
+            "busy_cpus_before": None if others is None else round(others, 2),
             "processor": platform.processor() or platform.machine(), "python": platform.python_version(),
             "numpy": np.__version__, "numba": numba.__version__,
             "note": ("other jobs were running on the machine (load average above), so the times are inflated "
@@ -524,6 +559,7 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="*", choices=[f.__name__ for f in SECTIONS],
                     help="run only these sections; the others keep their results from DIR/results.json")
     args = ap.parse_args(argv)
+    started = time.perf_counter()
     results = {"machine_at_start": machine(), "quick": args.quick, "sections": {}}
     old = args.out / "results.json"
     if args.only and old.exists():
@@ -541,14 +577,17 @@ def main(argv=None) -> int:
         results["sections"][section.__name__] = res
         print(f"\n## {res['title']}\n\n{res['table']}\n{res.get('note', '')}\n", flush=True)
     results["load_average_at_end"] = [round(v, 2) for v in os.getloadavg()]
+    results["seconds"] = round(time.perf_counter() - started, 1)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     m = results["machine_at_start"]
     md = [f"# Benchmarks (`python -m gsbfn.bench{' --quick' if args.quick else ''}`)", "",
           f"{m['cpus']} CPUs, {m['processor']}; Python {m['python']}, numpy {m['numpy']}, numba {m['numba']}. "
-          f"Load average at start {m['load_average_1_5_15']}, at end {results['load_average_at_end']}: "
-          f"{m['note']}.", "", "Reproduce: `python -m gsbfn.bench` (about a minute and a half; `--quick`: half a "
-          "minute). Times are µs per control step, learner and env together.", ""]
+          f"Load average at start {m['load_average_1_5_15']}, at end {results['load_average_at_end']}; "
+          f"CPUs busy with other work in the 2 s before the start: {m.get('busy_cpus_before')}: "
+          f"{m['note']}.", "", f"Reproduce: `python -m gsbfn.bench` (this run: {results['seconds'] / 60:.0f} "
+          "minutes; `--quick` is a rough look in a fraction of that). Times are µs per control step, learner "
+          "and env together.", ""]
     for name in [f.__name__ for f in SECTIONS if f.__name__ in results["sections"]]:
         res = results["sections"][name]
         md += [f"## {res['title']}", "", res["table"], ""]

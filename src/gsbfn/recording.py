@@ -32,7 +32,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-FLUSH_EVERY = 10  # trials
+FLUSH_EVERY = 100  # trials (every 10: a maze recording 4x the size)
 NET_COLORS = {"actor": (230, 120, 30), "critic": (40, 110, 220)}
 SUCCESS_COLOR, FAIL_COLOR = (20, 160, 60), (120, 120, 120)
 
