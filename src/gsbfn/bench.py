@@ -581,12 +581,13 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     m = results["machine_at_start"]
+    section_minutes = sum(r.get("seconds", 0.0) for r in results["sections"].values()) / 60
     md = [f"# Benchmarks (`python -m gsbfn.bench{' --quick' if args.quick else ''}`)", "",
           f"{m['cpus']} CPUs, {m['processor']}; Python {m['python']}, numpy {m['numpy']}, numba {m['numba']}. "
           f"Load average at start {m['load_average_1_5_15']}, at end {results['load_average_at_end']}; "
           f"CPUs busy with other work in the 2 s before the start: {m.get('busy_cpus_before')}: "
-          f"{m['note']}.", "", f"Reproduce: `python -m gsbfn.bench` (this run: {results['seconds'] / 60:.0f} "
-          "minutes; `--quick` is a rough look in a fraction of that). Times are µs per control step, learner "
+          f"{m['note']}.", "", f"Reproduce: `python -m gsbfn.bench` (its sections took {section_minutes:.0f} minutes "
+          "here; `--quick` is a rough look in a fraction of that). Times are µs per control step, learner "
           "and env together.", ""]
     for name in [f.__name__ for f in SECTIONS if f.__name__ in results["sections"]]:
         res = results["sections"][name]
