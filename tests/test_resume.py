@@ -54,7 +54,8 @@ def test_a_resumed_run_reports_the_time_of_all_its_sittings(tmp_path, cfg):
     # The first sitting's time up to its last checkpoint (trial 25) is carried over.
     assert run["wall_time_s"] == pytest.approx(run["wall_time_this_sitting_s"] + carried, abs=2e-3)
     steps = run["summary"]["total_steps"]
-    assert run["us_per_step"] == pytest.approx(1e6 * run["wall_time_s"] / steps, rel=1e-3)
+    # (both rounded: wall_time_s to 1 ms, us_per_step to 1e-3 µs)
+    assert run["us_per_step"] == pytest.approx(1e6 * run["wall_time_s"] / steps, abs=1e6 * 5e-4 / steps + 1e-3)
 
 
 def test_a_checkpoint_without_the_sittings_time_leaves_it_unknown(tmp_path, cfg):
