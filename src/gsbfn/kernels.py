@@ -391,27 +391,30 @@ def output(w, buf, o):
 
 @njit(cache=True, inline="always")
 def outputs(w, buf, out):
-    """out[o] = output(w, buf, o) for every column o of w (at most 4) in one pass over the rows:
-    each sum takes the same terms in the same order, so the same bits."""
-    a0 = a1 = a2 = a3 = 0.0
+    """out[o] = output(w, buf, o) for every column o of w, four columns per pass over the rows
+    (the sums stay in registers; an array of sums is slower than one pass per column): each
+    sum takes the same terms in the same order, so the same bits."""
     k = w.shape[1]
-    for j in range(buf.kept[0]):
-        i = buf.rows[j]
-        bi = buf.b[i]
-        a0 += bi * w[i, 0]
-        if k > 1:
-            a1 += bi * w[i, 1]
-        if k > 2:
-            a2 += bi * w[i, 2]
-        if k > 3:
-            a3 += bi * w[i, 3]
-    out[0] = a0
-    if k > 1:
-        out[1] = a1
-    if k > 2:
-        out[2] = a2
-    if k > 3:
-        out[3] = a3
+    for o in range(0, k, 4):
+        m = min(4, k - o)
+        a0 = a1 = a2 = a3 = 0.0
+        for j in range(buf.kept[0]):
+            i = buf.rows[j]
+            bi = buf.b[i]
+            a0 += bi * w[i, o]
+            if m > 1:
+                a1 += bi * w[i, o + 1]
+            if m > 2:
+                a2 += bi * w[i, o + 2]
+            if m > 3:
+                a3 += bi * w[i, o + 3]
+        out[o] = a0
+        if m > 1:
+            out[o + 1] = a1
+        if m > 2:
+            out[o + 2] = a2
+        if m > 3:
+            out[o + 3] = a3
 
 
 # ====================================================================== the grid
@@ -773,11 +776,7 @@ def _act(ag, actor, actor_c, actor_ix, fa, s, n_row, u):
     """u_j = u_j^max g(sum_i omega_ij b_i(s) + n_j), g(x) = tanh(x / 2), with the actor's
     features of s written to fa.                                                      Eq. (1)"""
     features(actor, actor_c, actor_ix, fa, s)
-    if u.shape[0] <= 4:
-        outputs(actor.w, fa, u)  # u_j <- sum_i omega_ij b_i(s), all j in one pass
-    else:
-        for j in range(u.shape[0]):
-            u[j] = output(actor.w, fa, j)
+    outputs(actor.w, fa, u)  # u_j <- sum_i omega_ij b_i(s)
     for j in range(u.shape[0]):
         u[j] = math.tanh((u[j] + n_row[j]) * 0.5) * ag.u_max[j]
 

@@ -119,9 +119,13 @@ class Recorder:
                                           f"in {n_steps} steps"))
         self.motion({"success": success, "steps": n_steps}, path, step, stride, greedy=True, rewards=rewards)
 
+    def flush(self):
+        """Wait until what was logged is written (bounds what waits in memory for the encoder)."""
+        self.rec.flush()
+
     def close(self):
         """Flush and move the finished file into place (a killed run leaves only *.tmp)."""
-        self.rec.flush()
+        self.flush()
         self.rec.disconnect()
         self.tmp.replace(self.path)
 
@@ -246,7 +250,7 @@ def write_recording(task: str, method: str, seed: int, env, rows, events, motion
         if changed:  # once per trial: logged at every event step, a 3000-trial humanoid run
             rec.live_units(row["trial"], last_step, live, changed)  # held ~40 M points
         if row["trial"] % FLUSH_EVERY == 0:
-            rec.rec.flush()  # bounds what waits in memory for the encoder
+            rec.flush()
         motion = motions.get(row["trial"])
         if motion is None:
             rec.trial(row, step0)
