@@ -306,9 +306,12 @@ def humanoid_pair(backend, seed=1, **net):
 
 @pytest.mark.parametrize("backend", ["numba", "numba-full"])
 def test_step_learner_agrees_with_the_reference(backend):
-    """Fed the same transitions (the reference's actions drive DART), the compiled learner gives
-    the same actions, TD errors and events step by step, and the same networks after each trial
-    (arrays grown from 8 rows; eliminations happen with the eps_max below)."""
+    """Fed the same transitions, the compiled learner gives the same actions, TD errors and
+    events step by step as the reference, and the same networks after each trial (arrays grown
+    from 8 rows; eliminations happen with the eps_max below). The compiled learner's actions
+    drive DART: its bits do not depend on the CPU (test_cpu_independence.py), the reference's
+    do (numpy's exp and tanh kernels differ between AVX-512 and AVX2), and a trajectory driven
+    by those would allocate a CPU-dependent number of units."""
     tk, ref, other, fast, noise = humanoid_pair(backend, eps_max=0.5, T_erase=5, T_add=5)
     kinds = set()
     for trial in range(3):
@@ -317,8 +320,8 @@ def test_step_learner_agrees_with_the_reference(backend):
         ref.begin_trial(s)
         fast.begin_trial(s)
         for t in range(300):
-            u = ref.act(s, n[t]).copy()
-            np.testing.assert_allclose(fast.act(s, n[t]), u, rtol=1e-9, atol=1e-12)
+            u = fast.act(s, n[t]).copy()
+            np.testing.assert_allclose(ref.act(s, n[t]), u, rtol=1e-9, atol=1e-12)
             s_next, r, terminated, truncated, _ = tk.env.step(u)
             ev_ref = ref.learn(s, r, s_next, terminated)
             ev_fast = fast.learn(s, r, s_next, terminated)
@@ -341,7 +344,8 @@ def test_step_learner_agrees_with_the_reference(backend):
                 else:
                     np.testing.assert_allclose(sf[key], sr[key], rtol=1e-9, atol=1e-12, err_msg=key)
     assert kinds == {"allocate", "eliminate"}
-    assert other.actor.n > 8  # the arrays grew
+    for net in (other.actor, other.critic):
+        assert len(net.c) > 8 and net.next_id > 8  # the arrays grew past their 8 initial rows
 
 
 def test_step_learner_runs_are_deterministic_and_fail_like_the_reference():
