@@ -80,9 +80,11 @@ humanoid:            # Sec. 4.2, simulated in DART (the paper used ODE)
     rise_height: 0.30
   agent:
     gamma: 0.9
+    gamma_per: control_step  # gamma per 0.01 s step, as printed (second: 0.9 per second = 0.99895 per step)
     beta: 0.1
     alpha: 0.02
     lambda: 0.6
+    lambda_per: control_step
     noise: {model: gaussian, sigma: 0.1, correlation: 0.0}   # see the schema: the maze's 1.0 grows thousands of units
     goal_value: zero
     reset_activation_trace: true

@@ -257,13 +257,34 @@ def network_params(task_cfg: dict, method: str, dt: float) -> NetworkParams:
     )
 
 
+def task_dt(task_cfg: dict) -> float:
+    """Delta t of a task's section: the control step [s] (humanoid) or 1 step (maze)."""
+    return float(task_cfg["env"]["dt"])
+
+
+def per_step(value: float, per: str, dt: float) -> float:
+    """A decay factor given per control step or per second, as the factor of one control step
+    of dt seconds: value, or value^dt."""
+    if per == "control_step":
+        return float(value)
+    if per == "second":
+        return float(value) ** dt
+    raise ConfigError(f"time unit {per!r}; allowed: control_step, second")
+
+
+def step_discount(task_cfg: dict) -> float:
+    """gamma of Eq. (2) as the discount of one control step, under agent.gamma_per."""
+    a = task_cfg["agent"]
+    return per_step(a["gamma"], a["gamma_per"], task_dt(task_cfg))
+
+
 def agent_params(task_cfg: dict, u_max: tuple[float, ...]) -> AgentParams:
     a = task_cfg["agent"]
     return AgentParams(
-        gamma=float(a["gamma"]),
+        gamma=step_discount(task_cfg),  # Eq. (2), per control step
         beta=float(a["beta"]),
         alpha=float(a["alpha"]),
-        lam=float(a["lambda"]),
+        lam=per_step(a["lambda"], a["lambda_per"], task_dt(task_cfg)),  # Eq. (6), per control step
         u_max=tuple(float(v) for v in u_max),
         terminal_value_zero=(a["goal_value"] == "zero"),
         reset_activation_trace=bool(a["reset_activation_trace"]),

@@ -21,9 +21,23 @@ $defs:
     default: {}
     properties:
       gamma: {description: "Discount factor, Eq. (2).", type: number, minimum: 0, maximum: 1, default: 0.9}
+      gamma_per:
+        description: >
+          The time unit of gamma. control_step: gamma discounts one control step (the paper's
+          Eq. 2 as printed; for the humanoid, 0.9 per 0.01 s is a horizon of about 0.1 s).
+          second: gamma discounts one second of task time, so one step of Delta t discounts by
+          gamma^Delta t (0.9 per second: 0.99895 per 0.01 s step), as in the continuous-time
+          actor-critic (Doya 2000) the paper builds on. The maze's Delta t is 1 step, where
+          both readings agree.
+        enum: [control_step, second]
+        default: control_step
       beta: {description: "Actor learning rate, Eq. (4).", type: number, exclusiveMinimum: 0, default: 0.1}
       alpha: {description: "Critic learning rate, Eq. (5).", type: number, exclusiveMinimum: 0, default: 0.02}
       lambda: {description: "Trace decay, Eq. (6).", type: number, minimum: 0, maximum: 1, default: 0.6}
+      lambda_per:
+        description: "The time unit of lambda, as gamma_per: control_step (as printed) or second (lambda^Delta t per step)."
+        enum: [control_step, second]
+        default: control_step
       noise:
         description: "The exploration noise n_j(t) of Eq. (1), added inside g (the paper gives no model)."
         type: object
