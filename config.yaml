@@ -73,6 +73,8 @@ humanoid:            # Sec. 4.2, simulated in DART (the paper used ODE)
     u_max_per: control_step      # rad per 0.01 s step: joint speeds up to 8.7 rad/s
     reward_reading: penalty      # Eq. (17): both terms as penalties (r <= 0)
     reward_gain: 20.0
+    reward_scale: per_step       # the running term per 0.01 s step, as printed (rate: per second, x dt)
+    failure_weight: 1.0          # factor on the failure term, as printed
     torque_limit: [3.0, 3.0, 3.0]  # N m, hip pitch / knee / ankle pitch servos
     actuation: servo
     collision_detector: fcl
@@ -148,3 +150,26 @@ claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over grids of two par
       about: "eps_max with moves that stop at walls (ours) or slide along them, at the paper's kappa and T_erase; A-GSBFN trained with sliding walls too"
       rows: {key: network.eps_max, values: [2.5, 5.0, 20.0]}
       cols: {key: env.wall_contact, values: [stop, slide]}
+
+positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[control]'): PPO on the same humanoid env
+  algorithm: ppo
+  env_steps: 1000000       # control steps per run (a 3000-trial GSBFN run takes about 0.6 M)
+  seeds: 3
+  checkpoint_every: 50000  # env steps; a killed run resumes there
+  gamma: reading           # the reading's own discount per control step (0.9 under main), or a number
+  ppo:                     # SB3 2.9's defaults, except the two normalizations (see the schema)
+    learning_rate: 0.0003
+    n_steps: 2048
+    batch_size: 64
+    n_epochs: 10
+    gae_lambda: 0.95
+    clip_range: 0.2
+    ent_coef: 0.0
+    vf_coef: 0.5
+    max_grad_norm: 0.5
+    log_std_init: 0.0
+    net_arch: [64, 64]
+    normalize_observation: true
+    normalize_reward: true
+  readings:
+    - {name: main, about: "the faithful reading: config.yaml's humanoid section as it is", set: {}}

@@ -275,6 +275,19 @@ def test_numpy_backend_is_the_reference_and_bad_names_fail():
 
 
 @pytest.mark.parametrize("backend", ["numba", "numba-full"])
+def test_allocation_on_b_stops_at_one_unit_in_every_backend(backend):
+    """allocation_test = 'b': both learners allocate one unit per network, at the start state,
+    and never a second (max_i b_i = 1 with one unit)."""
+    runs = []
+    for runner in (run_trial, lambda *a, **k: K.run_maze_trial_fast(*a, **k, backend=backend)):
+        tk, agent, noise = make("a", allocation_test="b")
+        for trial in (1, 2):
+            res = runner(tk, agent, noise.trial(), True, trial=trial)
+        runs.append((agent.actor.n, agent.critic.n, agent.actor.next_id, agent.critic.next_id, res.counts))
+    assert runs[0] == runs[1] == (1, 1, 1, 1, {"alloc_actor": 0, "alloc_critic": 0, "elim_actor": 0, "elim_critic": 0})
+
+
+@pytest.mark.parametrize("backend", ["numba", "numba-full"])
 def test_faults_are_the_references(backend):
     """The unit cap and a non-finite TD error stop the trial with the reference's message."""
     messages = []

@@ -44,6 +44,29 @@ def test_eq8_is_stable_far_from_every_unit():
     assert f.b[1] == pytest.approx(1.0)  # the nearer unit takes all the weight
 
 
+def test_allocation_test_on_b_reads_the_normalized_activations():
+    """Eq. (10) with max_i b_i in place of max_i a_i (allocation_test = 'b'): by hand on two
+    units; a lone unit has b = 1 everywhere, so it is never joined by a second."""
+    two = net_with([(0.0, 0.0), (0.25, 0.0)], allocation_test="b")
+    s = np.array([0.125, 2.0])  # far from both (a_max tiny), halfway between them (b = 1/2 each)
+    f = two.features(s, Features())
+    a = [math.exp(-0.5 * ((4.0 * 0.125) ** 2 + (4.0 * 2.0) ** 2))] * 2
+    assert f.a_max == pytest.approx(a[0], rel=1e-12) and f.b_max == pytest.approx(0.5, rel=1e-12)
+    assert not two.allocation_due(1.0, f)  # max b = 0.5 >= a_min = 0.4
+    assert net_with([(0.0, 0.0), (0.25, 0.0)]).allocation_due(1.0, f)  # as printed: max a < a_min
+    three = net_with([(0.0, 0.0), (0.25, 0.0), (0.125, 0.2165)], allocation_test="b")
+    f3 = three.features(np.array([0.125, 0.0722]), Features())  # the centroid: b = 1/3 each
+    assert f3.b_max == pytest.approx(1.0 / 3.0, rel=1e-3) and three.allocation_due(1.0, f3)
+    lone = net_with([(0.0, 0.0)], allocation_test="b")
+    for far in (0.0, 1.0, 100.0):
+        f1 = lone.features(np.array([far, far]), Features())
+        assert f1.b_max == 1.0 and not lone.allocation_due(10.0, f1)
+    empty = GSBFN(2, 1, params(allocation_test="b"))
+    assert empty.allocation_due(1.0, empty.features(np.zeros(2), Features()))
+    with pytest.raises(ValueError, match="allocation_test='c'; allowed: a, b"):
+        params(allocation_test="c")
+
+
 def test_eq3_output_and_empty_network():
     net = net_with([(0.0, 0.0), (1.0, 0.0)], weights=[2.0, -1.0])
     f = net.features(np.array([0.5, 0.0]), Features())

@@ -70,6 +70,14 @@ $defs:
         minItems: 1
       delta_max: {description: "Allocation threshold on |h|, Eqs. (10)-(11).", type: number, minimum: 0, default: 0.5}
       a_min: {description: "Allocation threshold on max a_i, Eqs. (10)-(11).", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.4}
+      allocation_test:
+        description: >
+          What the a_min test of Eqs. (10)-(11) takes the maximum of. a: the radial activations
+          a_i(s) of Eq. (9), as printed; b: the normalized b_i(s) of Eq. (8). max_i b_i >= 1/N
+          and a lone unit has b = 1 everywhere, so under b a network stops at one unit while
+          a_min < 1.
+        enum: [a, b]
+        default: a
       T_add: {description: "Eq. (11), in task time units (steps for the maze).", type: number, minimum: 0}
       kappa: {description: "Activation trace discount, Eq. (12).", type: number, minimum: 0, exclusiveMaximum: 1, default: 0.9}
       eps_max: {description: "Elimination threshold on eps_i, Eq. (13).", type: number, exclusiveMinimum: 0, default: 5.0}
@@ -409,6 +417,22 @@ properties:
             enum: [penalty, as_printed]
             default: penalty
           reward_gain: {description: "The factor 20 of Eq. (17).", type: number, exclusiveMinimum: 0, default: 20.0}
+          reward_scale:
+            description: >
+              What the running term of Eq. (17) is per. per_step: the reward of one control step,
+              as printed (sitting costs 12 per 0.01 s step); rate: a rate per second, earned
+              times dt per step (the discretized continuous-time reward of Doya 2000). The
+              failure term is a lump sum in both.
+            enum: [per_step, rate]
+            default: per_step
+          failure_weight:
+            description: >
+              Factor on the failure term 20 |t_total - t| of Eq. (17); 1 as printed. With the
+              running term a rate, the printed term equals lying at l_down for the rest of the
+              trial; with it per step, that equivalence needs 1/dt = 100.
+            type: number
+            minimum: 0
+            default: 1.0
           torque_limit:
             description: "Peak torque [N m] of the hip-pitch, knee and ankle-pitch servos (a small-robot servo class)."
             type: array
@@ -458,3 +482,112 @@ properties:
         properties:
           path_every: {description: "Record the robot's motion every this many trials (plus the first, the last, the first success and the first of each Fig. 10 stage).", type: integer, minimum: 1, default: 500}
           frame_stride: {description: Record every this many control steps of a recorded trial., type: integer, minimum: 1, default: 2}
+  positive_control:
+    description: >
+      The humanoid's positive control, `snakemake -j2 positive_control` (needs the optional
+      `control` extra: pip install -e '.[control]'): Stable-Baselines3's PPO trained on the very
+      same stand-up environment as the GSBFN learner, under each reading below, so that "the task
+      is unlearnable as modelled" can be told from "GSBFN cannot learn it". Not part of the
+      default `snakemake -j2`.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      algorithm:
+        description: The deep-RL agent (Stable-Baselines3).
+        enum: [ppo]
+        default: ppo
+      env_steps:
+        description: >
+          Control steps (10 ms each) of training per run. PPO trains in whole rollouts of
+          ppo.n_steps, so a run takes the next multiple of it (1,000,000 -> 1,001,472). A
+          3000-trial GSBFN run of the main configuration takes about 0.6 million.
+        type: integer
+        minimum: 1
+        default: 1000000
+      seeds:
+        description: Runs per reading, seeds first_seed, first_seed + 1, ... (the top-level first_seed).
+        type: integer
+        minimum: 3
+        default: 3
+      checkpoint_every:
+        description: >
+          Save the run's whole state every this many env steps (at the start of the next rollout);
+          the same command run again after a kill resumes there and gives the same files.
+        type: integer
+        minimum: 1
+        default: 50000
+      gamma:
+        description: >
+          PPO's discount per control step. reading: the reading's own gamma of Eq. (2) as a
+          per-step factor (gsbfn.config.step_discount: 0.9 under the main reading), the same
+          objective as the GSBFN learner's; or a number (e.g. SB3's default 0.99). A reading's own
+          `gamma` overrides it.
+        oneOf:
+          - {const: reading}
+          - {type: number, exclusiveMinimum: 0, maximum: 1}
+        default: reading
+      ppo:
+        description: >
+          PPO's hyper-parameters. SB3 2.9's defaults except where noted: the policy samples in
+          [-1, 1] (the env's action, +-u_max = +-pi/36, is rescaled to it).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          learning_rate: {description: Adam's step size (constant)., type: number, exclusiveMinimum: 0, default: 0.0003}
+          n_steps: {description: Env steps per rollout (one env)., type: integer, minimum: 2, default: 2048}
+          batch_size: {description: Minibatch size of the updates., type: integer, minimum: 2, default: 64}
+          n_epochs: {description: Passes over each rollout., type: integer, minimum: 1, default: 10}
+          gae_lambda: {description: "GAE's lambda.", type: number, minimum: 0, maximum: 1, default: 0.95}
+          clip_range: {description: "PPO's clipping of the probability ratio.", type: number, exclusiveMinimum: 0, default: 0.2}
+          ent_coef: {description: Entropy bonus coefficient., type: number, minimum: 0, default: 0.0}
+          vf_coef: {description: Value loss coefficient., type: number, minimum: 0, default: 0.5}
+          max_grad_norm: {description: Gradient clipping norm., type: number, exclusiveMinimum: 0, default: 0.5}
+          log_std_init: {description: "Initial log standard deviation of the Gaussian policy (in the [-1, 1] action scale).", type: number, default: 0.0}
+          net_arch:
+            description: Hidden layers of the policy and of the value network (separate, tanh).
+            type: array
+            items: {type: integer, minimum: 1}
+            minItems: 1
+            default: [64, 64]
+          normalize_observation:
+            description: >
+              Not SB3's default: observations normalized by running statistics (SB3's VecNormalize,
+              clipped at 10), as SB3's docs advise for PPO on continuous control and as its zoo's
+              tuned MuJoCo settings do; the state mixes angles of about 1 rad with rates up to
+              about 9 rad/s.
+            type: boolean
+            default: true
+          normalize_reward:
+            description: >
+              Not SB3's default: rewards scaled by the running standard deviation of the discounted
+              return (VecNormalize, with PPO's gamma); Eq. (17) gives about -12 per step while
+              sitting and up to -200 on a fall, far from the unit scale PPO's value loss is tuned
+              for. The episodes CSV and the evaluation keep the env's own rewards.
+            type: boolean
+            default: true
+      readings:
+        description: >
+          Named readings of the paper to train PPO under: each a partial humanoid section laid over
+          the main one, exactly like sensitivity.variants[].set. `main` (set: {}) is the faithful
+          reading, config.yaml's humanoid section as it is. Adding a reading is a config change.
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, set]
+          properties:
+            name: {type: string, pattern: "^[a-z0-9][a-z0-9-]*$"}
+            about: {description: What the reading changes and why., type: string}
+            set: {description: Keys of the humanoid section to change (a partial section)., type: object}
+            gamma:
+              description: "PPO's discount for this reading, overriding positive_control.gamma (reading or a number)."
+              oneOf:
+                - {const: reading}
+                - {type: number, exclusiveMinimum: 0, maximum: 1}
+        default:
+          - name: main
+            about: "the faithful reading: config.yaml's humanoid section as it is"
+            set: {}

@@ -104,6 +104,7 @@ class NetConst(NamedTuple):
     max_units: int
     eliminate: bool
     rule_all: bool
+    test_b: bool  # Eqs. (10)-(11) test max_i b_i, not max_i a_i, against a_min
     cut: float  # CUTOFF_LOG or FULL_CUTOFF_LOG
     all_rows_at: float  # visit every row, not the active list, when active rows >= this * n
 
@@ -118,7 +119,7 @@ class FeatBuf(NamedTuple):
     cand_q: np.ndarray  # (cap,) scratch: log a_i of the candidates
     cand_ex: np.ndarray  # (cap,) scratch: a_i / max_k a_k
     kept: np.ndarray  # int64 [number of rows]
-    scal: np.ndarray  # float64 [max_i a_i, log max_i a_i]
+    scal: np.ndarray  # float64 [max_i a_i, log max_i a_i, max_i b_i]
 
 
 class NetIndex(NamedTuple):
@@ -258,6 +259,7 @@ def _finish_features(buf, nc, q_max, cut):
         buf.kept[0] = 0
         buf.scal[0] = 0.0
         buf.scal[1] = -np.inf
+        buf.scal[2] = 0.0
         return
     rows, ex = buf.rows, buf.cand_ex
     k = 0
@@ -280,6 +282,7 @@ def _finish_features(buf, nc, q_max, cut):
     buf.kept[0] = k
     buf.scal[0] = a_max
     buf.scal[1] = q_max
+    buf.scal[2] = 1.0 / total  # max_i b_i: a_i / max_k a_k is 1 there
 
 
 @njit(cache=True)
@@ -764,8 +767,9 @@ def _critic_row(e, w, b, i, gl, ad):
 
 
 @njit(cache=True, inline="always")
-def _allocation_due(net, con, h_abs, a_max):
-    due = h_abs > con.delta_max and a_max < con.a_min  # Eq. (10)
+def _allocation_due(net, con, h_abs, buf):
+    act = buf.scal[2] if con.test_b else buf.scal[0]  # max_i b_i or max_i a_i
+    due = h_abs > con.delta_max and act < con.a_min  # Eq. (10)
     if con.eliminate:
         due = due and net.state[NS_ETA] > con.t_add  # Eq. (11)
     return due
@@ -829,8 +833,8 @@ def _learn(ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc, fc
     for j in range(k):
         n_abs = max(n_abs, abs(n_row[j]))
     h_actor = abs(delta) * n_abs
-    add_a = _allocation_due(actor, actor_c, h_actor, fa.scal[0])
-    add_c = _allocation_due(critic, critic_c, abs(delta), fc.scal[0])
+    add_a = _allocation_due(actor, actor_c, h_actor, fa)
+    add_c = _allocation_due(critic, critic_c, abs(delta), fc)
     if add_a:
         row = allocate(actor, actor_c, actor_ix, s)
         if row < 0:
@@ -1005,12 +1009,13 @@ def _net_const(net: GSBFN, cut: float) -> NetConst:
     p = net.params
     return NetConst(np.ascontiguousarray(net.m, dtype=np.float64), float(p.delta_max), float(p.a_min),
                     float(p.kappa), float(p.eps_max), int(p.t_add), int(p.t_erase), int(p.max_units),
-                    bool(p.eliminate), p.elimination_rule == "all", float(cut), ALL_ROWS_AT)
+                    bool(p.eliminate), p.elimination_rule == "all", p.allocation_test == "b", float(cut),
+                    ALL_ROWS_AT)
 
 
 def _feat_buf(cap: int) -> FeatBuf:
     return FeatBuf(np.zeros(cap, np.int64), np.zeros(cap), np.zeros(cap), np.zeros(cap, np.int64),
-                   np.zeros(cap), np.zeros(cap), np.zeros(1, np.int64), np.zeros(2))
+                   np.zeros(cap), np.zeros(cap), np.zeros(1, np.int64), np.zeros(3))
 
 
 def grid_geometry(arena, m, cut: float) -> tuple[np.ndarray, np.ndarray]:

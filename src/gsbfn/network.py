@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 ELIMINATION_RULES = ("most_active", "all")
+ALLOCATION_TESTS = ("a", "b")
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,10 @@ class NetworkParams:
     """'most_active': of the units meeting Eq. (13) remove the one most active at s(t) (the
     abstract's "eliminates a basis function which affects the state most"); 'all': remove every
     unit meeting Eq. (13) (Definition 3.2 read literally)."""
+    allocation_test: str = "a"
+    """What max_i ... < a_min of Eqs. (10)-(11) is taken over: 'a', the radial activations
+    a_i(s) (Eq. 9), as printed; 'b', the normalized b_i(s) (Eq. 8). max_i b_i >= 1/N, and a
+    lone unit has b = 1 everywhere, so under 'b' a network with a_min < 1 stops at one unit."""
     eta_start_open: bool = True
     """True: eta starts above T_add, so the empty network can allocate at once; False: eta starts
     at 0 like after an elimination."""
@@ -58,6 +63,10 @@ class NetworkParams:
             raise ValueError(
                 f"elimination_rule={self.elimination_rule!r}; allowed: {', '.join(ELIMINATION_RULES)}"
             )
+        if self.allocation_test not in ALLOCATION_TESTS:
+            raise ValueError(
+                f"allocation_test={self.allocation_test!r}; allowed: {', '.join(ALLOCATION_TESTS)}"
+            )
 
 
 class UnitCapError(RuntimeError):
@@ -65,7 +74,8 @@ class UnitCapError(RuntimeError):
 
 
 class Features:
-    """Reusable buffers for the features of one state: a_i(s) (Eq. 9), b_i(s) (Eq. 8), max_i a_i."""
+    """Reusable buffers for the features of one state: a_i(s) (Eq. 9), b_i(s) (Eq. 8), max_i a_i
+    and max_i b_i."""
 
     def __init__(self, capacity: int = 256):
         self.a_full = np.zeros(capacity)
@@ -73,6 +83,7 @@ class Features:
         self.q = np.zeros(capacity)
         self.n = 0
         self.a_max = 0.0
+        self.b_max = 0.0
 
     def reserve(self, capacity: int):
         if len(self.a_full) < capacity:  # only when the network grew a block
@@ -126,7 +137,7 @@ class GSBFN:
         out.reserve(len(self.c))
         out.n = n
         if n == 0:
-            out.a_max = 0.0
+            out.a_max = out.b_max = 0.0
             return out
         d = self._d[:n]
         np.subtract(s, self.c[:n], out=d)
@@ -140,7 +151,9 @@ class GSBFN:
         np.exp(b, out=b)  # a_i / max_k a_k: stable even when every a_i underflows
         out.a_max = float(np.exp(q_max))
         np.multiply(b, out.a_max, out=out.a_full[:n])  # a_i(s)   # Eq. (9)
-        b /= b.sum()  # b_i = a_i / sum_k a_k                         # Eq. (8)
+        total = b.sum()
+        b /= total  # b_i = a_i / sum_k a_k                           # Eq. (8)
+        out.b_max = 1.0 / total  # the largest b_i: a_i / max_k a_k is 1 there
         return out
 
     def output(self, f: "Features") -> np.ndarray:
@@ -151,7 +164,8 @@ class GSBFN:
     def allocation_due(self, h_abs: float, f: "Features") -> bool:
         """Eq. (10) for A-GSBFN, Eq. (11) for AE-GSBFN, at the state whose features are f."""
         p = self.params
-        due = h_abs > p.delta_max and f.a_max < p.a_min  # Eq. (10)
+        act = f.a_max if p.allocation_test == "a" else f.b_max
+        due = h_abs > p.delta_max and act < p.a_min  # Eq. (10)
         if p.eliminate:
             due = due and self.eta > p.t_add  # Eq. (11)
         return due

@@ -64,6 +64,18 @@ class HumanoidParams:
     reward_gain: float = 20.0
     """The factor 20 of Eq. (17)."""
 
+    reward_scale: str = "per_step"
+    """What the running term of Eq. (17) is per. "per_step" (default, as printed): the term is
+    the reward of one control step, so sitting (y = 0.26 m) costs 12 per 0.01 s step, 1,200 per
+    second. "rate": the term is a rate per second, and one step of Δt earns it times Δt (the
+    discretization of a continuous-time reward, Doya 2000). The failure term is a lump sum in
+    both readings."""
+
+    failure_weight: float = 1.0
+    """Factor on the failure term of Eq. (17) (1: as printed). 20 |t_total - t| is what lying at
+    l_down (a running term of 20) for the rest of the trial earns when the running term is a
+    rate per second; when it is per step, the same equivalence needs a factor 1/Δt = 100."""
+
     torque_limits: tuple[float, float, float] = (model.HOAP1.servo_torque,) * 3
     """Peak torque [N m] of the hip-pitch, knee and ankle-pitch servos (see
     ``model.Hoap1Figures.servo_torque`` for the reasoning: a ~3 N m small-robot servo covers the
@@ -101,6 +113,10 @@ class HumanoidParams:
             raise ValueError(f"unknown u_max_per {self.u_max_per!r}")
         if self.reward_reading not in ("penalty", "as_printed"):
             raise ValueError(f"unknown reward_reading {self.reward_reading!r}")
+        if self.reward_scale not in ("per_step", "rate"):
+            raise ValueError(f"unknown reward_scale {self.reward_scale!r}")
+        if not self.failure_weight >= 0.0:
+            raise ValueError(f"failure_weight must be >= 0, got {self.failure_weight!r}")
         if self.actuation not in ("servo", "velocity"):
             raise ValueError(f"unknown actuation {self.actuation!r}")
         if self.collision_detector not in _DETECTORS:
@@ -156,10 +172,12 @@ class HumanoidStandUpEnv(gym.Env):
 
     Eq. (17), y = breast height, with the default ``reward_reading="penalty"``::
 
-        r = -20 |(l_stand - y) / (l_stand - l_down)|   on every step that does not fail
-        r = -20 |t_total - t|                            on the step that fails (fall)
+        r = -20 |(l_stand - y) / (l_stand - l_down)| (x dt)   on every step that does not fail
+        r = -20 w_f |t_total - t|                             on the step that fails (fall)
 
-    ``"as_printed"`` uses the same terms with positive signs, as printed in the paper.
+    ``"as_printed"`` uses the same terms with positive signs, as printed in the paper. The
+    factor dt applies with ``reward_scale="rate"`` (the running term read as a rate per
+    second); w_f is ``failure_weight`` (1 as printed).
 
     ## Starting State
 
@@ -315,12 +333,16 @@ class HumanoidStandUpEnv(gym.Env):
         return self._obs.copy(), reward, fell, truncated, info
 
     def reward(self, y: float, t: float, fell: bool) -> float:
-        """Eq. (17) for breast height ``y`` [m] at time ``t`` [s]."""
+        """Eq. (17) for breast height ``y`` [m] at time ``t`` [s], under the configured reading
+        (sign: ``reward_reading``; running term per step or per second: ``reward_scale``;
+        weight of the failure term: ``failure_weight``)."""
         p = self.params
         if fell:
-            r = p.reward_gain * abs(p.t_total - t)  # Eq. (17), on failure
+            r = p.failure_weight * p.reward_gain * abs(p.t_total - t)  # Eq. (17), on failure
         else:
             r = p.reward_gain * abs((p.l_stand - y) / (p.l_stand - p.l_down))  # Eq. (17), trial
+            if p.reward_scale == "rate":
+                r *= p.dt  # a rate per second, earned for one step of dt
         return -r if p.reward_reading == "penalty" else r
 
     def is_fall(self, y: float, body_on_floor: bool) -> bool:
