@@ -137,6 +137,32 @@ sensitivity:         # `snakemake -j2 sensitivity`: each alternative reading ove
           walls: [[1.75, 4.5, 5.25, 4.5], [1.75, 4.5, 1.75, 2.5], [5.25, 4.5, 5.25, 2.5]]
     - {name: pitch-m-small, task: humanoid, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
 
+humanoid_map:        # `snakemake -j2 humanoid_map`: readings of Sec. 4.2 screened on A-GSBFN (paper_report/humanoid_map.md)
+  seeds: 4
+  trials: 600
+  methods: [a]
+  cells:
+      - {name: faithful, about: "config.yaml's humanoid section as it is", set: {}}
+      - {name: gamma-per-second, about: "gamma 0.9 per second of task time (0.99895 per step), as in the continuous-time actor-critic the paper builds on", set: {agent: {gamma_per: second}}}
+      - {name: gl-per-second, about: "gamma and lambda per second (0.99895 and 0.99490 per step)", set: {agent: {gamma_per: second, lambda_per: second}}}
+      - {name: failure-x100, about: "the failure term x 100 (1/dt): a fall costs what lying at l_down until t_total would", set: {env: {failure_weight: 100.0}}}
+      - {name: gamma-s-failure-x100, about: "gamma per second and the failure term x 100", set: {agent: {gamma_per: second}, env: {failure_weight: 100.0}}}
+      - {name: gl-s-failure-x100, about: "gamma and lambda per second and the failure term x 100", set: {agent: {gamma_per: second, lambda_per: second}, env: {failure_weight: 100.0}}}
+      - {name: rate, about: "the running term a rate per second (x dt), the failure term as printed", set: {env: {reward_scale: rate}}}
+      - {name: rate-gamma-s, about: "the running term a rate, gamma per second", set: {env: {reward_scale: rate}, agent: {gamma_per: second}}}
+      - {name: rate-gl-s-dmax, about: "the running term a rate, gamma and lambda per second, delta_max x dt = 0.005 (the threshold on the same scale as the rewards)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
+      - {name: noise-0-03, about: "exploration noise sigma 0.03", set: {agent: {noise: {sigma: 0.03}}}}
+      - {name: noise-0-3, about: "exploration noise sigma 0.3", set: {agent: {noise: {sigma: 0.3}}}}
+      - {name: noise-1, about: "exploration noise sigma 1.0, the maze's (100 trials: the networks grow by tens of units per trial)", set: {trials: 100, agent: {noise: {sigma: 1.0}}}}
+      - {name: noise-lowpass, about: "low-pass filtered noise (Doya 2000): rho 0.95 per step (tau 0.2 s), stationary sigma 0.3", set: {agent: {noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}}}
+      - {name: u-max-per-second, about: "u_max = pi/36 rad per second (100 trials: the knees cannot open in 10 s)", set: {trials: 100, env: {u_max_per: second}}}
+      - {name: a-min-on-b, about: "Eq. (10)'s a_min tested against the normalized b_i (200 trials: one unit per network)", set: {trials: 200, network: {allocation_test: b}}}
+      - {name: pitch-m-small, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
+      - {name: torque-6, about: "servo torque limits 6 N m instead of 3", set: {env: {torque_limit: [6.0, 6.0, 6.0]}}}
+      - {name: gl-s-failure-x100-lowpass, about: "gamma and lambda per second, the failure term x 100, low-pass noise (rho 0.95, sigma 0.3)", set: {agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}, env: {failure_weight: 100.0}}}
+      - {name: rate-gl-s-dmax-lowpass, about: "the running term a rate, gamma and lambda per second, delta_max 0.005, low-pass noise (rho 0.95, sigma 0.3)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}, network: {delta_max: 0.005}}}
+  protocol: []       # cells also run at the paper's protocol (20 seeds x both methods x humanoid.trials)
+
 claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over grids of two parameters each
   task: maze
   rows: {key: network.eps_max, values: [2.5, 5.0, 10.0, 20.0]}
@@ -159,7 +185,8 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
   gamma: reading           # the reading's own discount per control step (0.9 under main), or a number
   ppo:                     # SB3 2.9's defaults, except the two normalizations (see the schema)
     learning_rate: 0.0003
-    n_steps: 2048
+    n_envs: 8              # copies of the env per rollout, one policy pass for all (speed; see the schema)
+    n_steps: 256           # per copy: 8 x 256 = SB3's 2048 samples per update
     batch_size: 64
     n_epochs: 10
     gae_lambda: 0.95

@@ -105,6 +105,24 @@ def get_baseline_outputs():
 
 
 def get_variant_run_dirs(variant):
-    task = VARIANTS[variant]["task"]
-    methods = [m for m in METHODS if m in VARIANTS[variant].get("methods", METHODS)]
-    return [f"{SENS}/{variant}/{task}/{m}/seed{s}" for m in methods for s in SEEDS]
+    v = VARIANTS[variant]
+    methods = [m for m in METHODS if m in v.get("methods", METHODS)]
+    # The humanoid map's cells name their own seeds (humanoid_map.seeds); other variants use the main ones.
+    return [f"{SENS}/{variant}/{v['task']}/{m}/seed{s}" for m in methods for s in v.get("seeds", SEEDS)]
+
+
+# The humanoid map (rules/humanoid_map.smk): its cells, and the readings run at the paper's protocol.
+HMAP = [v["name"] for v in gconf.humanoid_map_variants(config)]
+HPROT = [v["name"] for v in gconf.humanoid_protocol_variants(config)]
+
+
+def get_unit_sets():
+    """The run sets whose units humanoid_map.md tables: the main humanoid runs, then each reading
+    run at the paper's protocol (wildcard value -> label)."""
+    out = {"main": "the main runs (config.yaml)"}
+    out.update({n: f"reading `{VARIANTS[n]['cell']}` at the paper's protocol" for n in HPROT})
+    return out
+
+
+def get_unit_run_dirs(which):
+    return get_run_dirs("humanoid") if which == "main" else get_variant_run_dirs(which)

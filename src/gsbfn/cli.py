@@ -4,6 +4,9 @@
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
+  gsbfn positive-control train --reading NAME --seed N --out DIR [--config FILE] [--env-steps N]
+  gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
+  gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE]
 
 Bad arguments and bad configuration values end with a one-paragraph message and exit status 2;
 a numerical fault (NaN, a unit cap, a diverged simulation) with one naming trial, step and network, status 3.
@@ -93,7 +96,75 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--baseline", type=Path, default=None, help="summary.json of the fixed-grid runs")
     rp.add_argument("--variant", nargs=2, action="append", default=[], metavar=("NAME", "SUMMARY"),
                     help="a sensitivity variant's summary.json, for the ledger's measured effects (repeatable)")
+    bh = sub.add_parser("behaviours", help="the humanoid's returns of sitting, falling at once and the scripted stand-up")
+    bh.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
+    bh.add_argument("--out", required=True, type=Path, help="JSON file to write")
+    un = sub.add_parser("units", help="where the humanoid runs' actor units lie, and which trials allocated them")
+    un.add_argument("--runs", required=True, nargs="+", type=Path, help="run directories")
+    un.add_argument("--out", required=True, type=Path, help="JSON file to write")
+    _add_positive_control(sub)
     return ap
+
+
+def _add_positive_control(sub):
+    """`gsbfn positive-control ...`: PPO on the humanoid (positive_control in config.yaml)."""
+    pc = sub.add_parser("positive-control", help="the humanoid's positive control: PPO on the same env")
+    pcs = pc.add_subparsers(dest="pc_command", required=True)
+    t = pcs.add_parser("train", help="train one (reading, seed) run (needs the 'control' extra)")
+    t.add_argument("--reading", required=True, help="a name in positive_control.readings")
+    t.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
+    t.add_argument("--out", required=True, type=Path, help="run directory to write")
+    t.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
+    t.add_argument("--env-steps", type=_pos_int("--env-steps"), default=None,
+                   help="override positive_control.env_steps")
+    t.add_argument("--quiet", action="store_true", help="no progress lines")
+    ag = pcs.add_parser("aggregate", help="collect the runs into a summary and curves")
+    ag.add_argument("--runs", required=True, nargs="+", type=Path, help="run directories")
+    ag.add_argument("--out-summary", required=True, type=Path)
+    ag.add_argument("--out-curves", required=True, type=Path)
+    rp = pcs.add_parser("report", help="write positive_control.md and its figure")
+    rp.add_argument("--summary", required=True, type=Path)
+    rp.add_argument("--curves", required=True, type=Path)
+    rp.add_argument("--out-md", required=True, type=Path)
+    rp.add_argument("--out-figure", required=True, type=Path)
+    rp.add_argument("--gsbfn-summary", type=Path, default=None,
+                    help="summary.json of the GSBFN humanoid runs, shown beside PPO's if it exists")
+
+
+def _positive_control(args) -> int:
+    from . import positive_control as PC
+
+    if args.pc_command == "train":
+        cfg = C.load(args.config)
+        if args.env_steps is not None:
+            cfg["positive_control"]["env_steps"] = args.env_steps
+        PC.spec.check_readings(cfg)
+        spec = PC.run_spec(cfg, args.reading, args.seed)
+        _writable_dir(args.out)
+        PC.require_control_extra()
+        from .positive_control.train import train_control
+
+        run = train_control(spec, args.out, progress=None if args.quiet else sys.stderr)
+        ev = run["evaluation"]
+        print(f"positive_control/{args.reading}/seed{args.seed}: stands={ev['success']} steps={ev['steps']} "
+              f"max height={ev['max_height']:.3f} m stage={ev['stage']}; {run['env_steps']} env steps, "
+              f"{run['episodes']} episodes, wall={run['wall_time_s']} s ({run['us_per_step']} us/step)")
+        return 0
+    from .positive_control import summary as S
+
+    if args.pc_command == "aggregate":
+        for d in args.runs:
+            if not (d / "run.json").exists():
+                raise UsageError(f"--runs {d}: no run.json there (not a finished positive-control run)")
+        S.aggregate(args.runs, args.out_summary, args.out_curves)
+        return 0
+    if args.pc_command == "report":
+        for flag, path in (("--summary", args.summary), ("--curves", args.curves)):
+            if not path.exists():
+                raise UsageError(f"{flag} {path}: no such file")
+        S.write_report(args.summary, args.curves, args.out_md, args.out_figure, gsbfn_summary=args.gsbfn_summary)
+        return 0
+    raise UsageError(f"unknown positive-control command {args.pc_command!r}")
 
 
 def _figure_names():
@@ -104,11 +175,12 @@ def _figure_names():
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)  # argparse exits 2 with a message on bad arguments
+    from .positive_control.spec import ControlExtraMissing
     from .train import NumericalFault
 
     try:
         return _dispatch(args)
-    except (C.ConfigError, UsageError) as exc:
+    except (C.ConfigError, UsageError, ControlExtraMissing) as exc:
         print(f"gsbfn {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except NumericalFault as exc:
@@ -153,6 +225,20 @@ def _dispatch(args) -> int:
         write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name,
                      baseline=args.baseline, variants={n: Path(p) for n, p in args.variant})
         return 0
+    if args.command == "behaviours":
+        from .humanoid_map import write_behaviours
+
+        table = write_behaviours(C.load(args.config)["humanoid"], args.out)
+        print("  ".join(f"{k}: {v['discounted']:.4g}" for k, v in table["behaviours"].items())
+              + f"  (discounted; first: {table['best_discounted']})")
+        return 0
+    if args.command == "units":
+        from .humanoid_map import write_unit_spread
+
+        write_unit_spread(args.runs, args.out)
+        return 0
+    if args.command == "positive-control":
+        return _positive_control(args)
     raise UsageError(f"unknown command {args.command!r}")
 
 

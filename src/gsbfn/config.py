@@ -13,10 +13,14 @@ from pathlib import Path
 import jsonschema
 import yaml
 
+from typing import TYPE_CHECKING
+
 from .agent import AgentParams
 from .network import NetworkParams
-from .tasks.humanoid.env import HumanoidParams
 from .tasks.maze import MazeParams
+
+if TYPE_CHECKING:  # the humanoid's env imports DART, which a maze run does without
+    from .tasks.humanoid.env import HumanoidParams
 
 TASKS = ("maze", "humanoid")
 METHODS = ("a", "ae", "grid")
@@ -41,6 +45,14 @@ def _schema() -> dict:
 @functools.lru_cache(maxsize=1)
 def _validator() -> jsonschema.Draft202012Validator:
     return jsonschema.Draft202012Validator(_schema())
+
+
+@functools.lru_cache(maxsize=None)
+def _section_validator(section: str) -> jsonschema.Draft202012Validator:
+    """A validator of one top-level section (its $refs resolved against the whole schema), for
+    checking a changed section without resolving a whole configuration."""
+    sch = _schema()
+    return jsonschema.Draft202012Validator({"$defs": sch["$defs"], **sch["properties"][section]})
 
 
 def _deep_merge(base: dict, over: dict) -> dict:
@@ -79,7 +91,8 @@ def _where(err: jsonschema.ValidationError) -> str:
 
 def resolve(raw: dict | None, check_maps: bool = True) -> dict:
     """Validate a (possibly partial) configuration and return it with every default filled in
-    (check_maps=False: without trying each claim-map value, as when checking one of them)."""
+    (check_maps=False: without trying each claim-map value and humanoid-map cell, as when
+    checking one of them)."""
     cfg = copy.deepcopy(raw) if raw is not None else {}
     if not isinstance(cfg, dict):
         raise ConfigError(f"the configuration must be a mapping of keys, got {type(cfg).__name__}")
@@ -95,7 +108,30 @@ def resolve(raw: dict | None, check_maps: bool = True) -> dict:
         raise ConfigError(f"sensitivity.variants: names must be unique, got {names}")
     if check_maps:
         _check_claim_maps(cfg)
+        _check_humanoid_map(cfg)
     return cfg
+
+
+def _check_humanoid_map(cfg: dict):
+    """The humanoid map's cells have unique names, each `set` is a valid change of the humanoid
+    section, and humanoid_map.protocol names cells of the map."""
+    hm = cfg["humanoid_map"]
+    names = [c["name"] for c in hm["cells"]]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"humanoid_map.cells: names must be unique, got {names}")
+    for i, c in enumerate(hm["cells"]):
+        merged = _deep_merge(cfg["humanoid"], c["set"])
+        errors = sorted(_section_validator("humanoid").iter_errors(merged), key=lambda e: list(e.absolute_path))
+        where = f"humanoid_map.cells[{i}] ({c['name']}).set"
+        if errors:
+            raise ConfigError(f"{where}: humanoid.{_where(errors[0])}: {errors[0].message}")
+        try:
+            _check_humanoid_semantics(merged)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+    for n in hm["protocol"]:
+        if n not in names:
+            raise ConfigError(f"humanoid_map.protocol: {n!r} is not a cell of humanoid_map.cells ({', '.join(names)})")
 
 
 def _check_claim_maps(cfg: dict):
@@ -207,7 +243,15 @@ def _check_semantics(cfg: dict):
         raise ConfigError(f"maze.layout.goal_radius: {lay['goal_radius']} reaches S: the maze would be solved at the start")
     if len(m["network"]["shape"]) != 2:
         raise ConfigError(f"maze.network.shape: {m['network']['shape']} needs 2 entries, one per state dimension")
-    h = cfg["humanoid"]
+    _check_humanoid_semantics(cfg["humanoid"])
+    for i, (lo, hi) in enumerate(cfg["baseline"]["humanoid_box"]):
+        if not lo < hi:
+            raise ConfigError(f"baseline.humanoid_box[{i}]: [{lo}, {hi}] must have low < high "
+                              f"(the range of state entry {i} of Eq. 15)")
+
+
+def _check_humanoid_semantics(h: dict):
+    """The humanoid section's checks a JSON schema cannot express."""
     if len(h["network"]["shape"]) != 8:
         raise ConfigError(f"humanoid.network.shape: {h['network']['shape']} needs 8 entries, one per entry of s (Eq. 15)")
     ratio = h["env"]["dt"] / h["env"]["physics_dt"]
@@ -215,10 +259,6 @@ def _check_semantics(cfg: dict):
         raise ConfigError(f"humanoid.env.physics_dt: {h['env']['physics_dt']} must divide humanoid.env.dt = {h['env']['dt']}")
     if h["env"]["l_down"] >= h["env"]["l_stand"]:
         raise ConfigError(f"humanoid.env.l_down: {h['env']['l_down']} must be below l_stand = {h['env']['l_stand']}")
-    for i, (lo, hi) in enumerate(cfg["baseline"]["humanoid_box"]):
-        if not lo < hi:
-            raise ConfigError(f"baseline.humanoid_box[{i}]: [{lo}, {hi}] must have low < high "
-                              f"(the range of state entry {i} of Eq. 15)")
 
 
 def seeds(cfg: dict) -> list[int]:
@@ -401,8 +441,35 @@ def _get_key(section: dict, dotted: str):
     return node
 
 
+HUMANOID_MAP_PREFIX = "hmap-"
+"""Variant names of the humanoid map's cells (screened: humanoid_map.seeds x methods x trials)."""
+HUMANOID_PROTOCOL_PREFIX = "hprot-"
+"""Variant names of the readings run at the paper's protocol (the main seeds, both methods)."""
+
+
+def humanoid_map_variants(cfg: dict) -> list[dict]:
+    """The humanoid map's cells as variants: each cell's `set` over the main humanoid section,
+    with humanoid_map.trials trials, on humanoid_map.seeds seeds from first_seed, for
+    humanoid_map.methods."""
+    hm = cfg["humanoid_map"]
+    seeds_ = list(range(cfg["first_seed"], cfg["first_seed"] + hm["seeds"]))
+    return [{"name": HUMANOID_MAP_PREFIX + c["name"], "task": "humanoid", "about": c.get("about", ""),
+             "set": _deep_merge({"trials": hm["trials"]}, c["set"]), "methods": list(hm["methods"]),
+             "seeds": seeds_, "cell": c["name"]} for c in hm["cells"]]
+
+
+def humanoid_protocol_variants(cfg: dict) -> list[dict]:
+    """The cells named in humanoid_map.protocol at the paper's protocol: the main runs' seeds,
+    both methods, the main humanoid section's trial count."""
+    cells = {c["name"]: c for c in cfg["humanoid_map"]["cells"]}
+    return [{"name": HUMANOID_PROTOCOL_PREFIX + n, "task": "humanoid", "about": cells[n].get("about", ""),
+             "set": copy.deepcopy(cells[n]["set"]), "methods": ["a", "ae"], "seeds": seeds(cfg), "cell": n}
+            for n in cfg["humanoid_map"]["protocol"]]
+
+
 def all_variants(cfg: dict) -> list[dict]:
-    return list(cfg["sensitivity"]["variants"]) + map_variants(cfg)
+    return (list(cfg["sensitivity"]["variants"]) + map_variants(cfg) + humanoid_map_variants(cfg)
+            + humanoid_protocol_variants(cfg))
 
 
 def variant(cfg: dict, name: str) -> dict:
@@ -433,6 +500,8 @@ def write_yaml(data: dict, path: str | Path):
 
 
 def humanoid_params(task_cfg: dict) -> HumanoidParams:
+    from .tasks.humanoid.env import HumanoidParams  # DART: imported by the humanoid's runs only
+
     e = task_cfg["env"]
     return HumanoidParams(
         dt=float(e["dt"]),

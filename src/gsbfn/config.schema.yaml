@@ -120,6 +120,64 @@ properties:
     uniqueItems: true
     default: [a, ae]
   results_dir: {description: Where runs and aggregates go (not in git)., type: string, minLength: 1, default: results}
+  humanoid_map:
+    description: >
+      `snakemake -j2 humanoid_map`: readings of Sec. 4.2 screened cheaply (seeds x methods x trials
+      below), each cell a partial humanoid section laid over the main one like
+      sensitivity.variants[].set; paper_report/humanoid_map.md tables each cell's outcome beside the
+      returns that cell's reading gives sitting still, falling at once and the scripted stand-up.
+      The cells named in `protocol` are also run at the paper's protocol (the main runs' seeds,
+      both methods, humanoid.trials trials) and their claims re-tested.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seeds: {description: Seeds per cell (first_seed onwards)., type: integer, minimum: 1, default: 4}
+      trials: {description: "Trials per screening run (a cell's own `set: {trials: N}` overrides it).", type: integer, minimum: 1, default: 600}
+      methods:
+        description: Methods each cell is screened with (A-GSBFN by default; it does not eliminate, so it isolates the readings).
+        type: array
+        items: {enum: [a, ae]}
+        minItems: 1
+        uniqueItems: true
+        default: [a]
+      cells:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, set]
+          properties:
+            name: {type: string, pattern: "^[a-z0-9][a-z0-9-]*$"}
+            about: {description: What the cell changes and why it is a reading of the paper., type: string}
+            set: {description: Keys of the humanoid section to change (a partial section)., type: object}
+        default:
+        - {name: faithful, about: "config.yaml's humanoid section as it is", set: {}}
+        - {name: gamma-per-second, about: "gamma 0.9 per second of task time (0.99895 per step), as in the continuous-time actor-critic the paper builds on", set: {agent: {gamma_per: second}}}
+        - {name: gl-per-second, about: "gamma and lambda per second (0.99895 and 0.99490 per step)", set: {agent: {gamma_per: second, lambda_per: second}}}
+        - {name: failure-x100, about: "the failure term x 100 (1/dt): a fall costs what lying at l_down until t_total would", set: {env: {failure_weight: 100.0}}}
+        - {name: gamma-s-failure-x100, about: "gamma per second and the failure term x 100", set: {agent: {gamma_per: second}, env: {failure_weight: 100.0}}}
+        - {name: gl-s-failure-x100, about: "gamma and lambda per second and the failure term x 100", set: {agent: {gamma_per: second, lambda_per: second}, env: {failure_weight: 100.0}}}
+        - {name: rate, about: "the running term a rate per second (x dt), the failure term as printed", set: {env: {reward_scale: rate}}}
+        - {name: rate-gamma-s, about: "the running term a rate, gamma per second", set: {env: {reward_scale: rate}, agent: {gamma_per: second}}}
+        - {name: rate-gl-s-dmax, about: "the running term a rate, gamma and lambda per second, delta_max x dt = 0.005 (the threshold on the same scale as the rewards)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
+        - {name: noise-0-03, about: "exploration noise sigma 0.03", set: {agent: {noise: {sigma: 0.03}}}}
+        - {name: noise-0-3, about: "exploration noise sigma 0.3", set: {agent: {noise: {sigma: 0.3}}}}
+        - {name: noise-1, about: "exploration noise sigma 1.0, the maze's (100 trials: the networks grow by tens of units per trial)", set: {trials: 100, agent: {noise: {sigma: 1.0}}}}
+        - {name: noise-lowpass, about: "low-pass filtered noise (Doya 2000): rho 0.95 per step (tau 0.2 s), stationary sigma 0.3", set: {agent: {noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}}}
+        - {name: u-max-per-second, about: "u_max = pi/36 rad per second (100 trials: the knees cannot open in 10 s)", set: {trials: 100, env: {u_max_per: second}}}
+        - {name: a-min-on-b, about: "Eq. (10)'s a_min tested against the normalized b_i (200 trials: one unit per network)", set: {trials: 200, network: {allocation_test: b}}}
+        - {name: pitch-m-small, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
+        - {name: torque-6, about: "servo torque limits 6 N m instead of 3", set: {env: {torque_limit: [6.0, 6.0, 6.0]}}}
+        - {name: gl-s-failure-x100-lowpass, about: "gamma and lambda per second, the failure term x 100, low-pass noise (rho 0.95, sigma 0.3)", set: {agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}, env: {failure_weight: 100.0}}}
+        - {name: rate-gl-s-dmax-lowpass, about: "the running term a rate, gamma and lambda per second, delta_max 0.005, low-pass noise (rho 0.95, sigma 0.3)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}, network: {delta_max: 0.005}}}
+      protocol:
+        description: Cells run at the paper's protocol (the main seeds, both methods, humanoid.trials trials).
+        type: array
+        items: {type: string}
+        uniqueItems: true
+        default: []
   claim_map:
     description: >
       `snakemake -j2 claim_map`: AE-GSBFN over grids of two parameters each (the same seeds). The
@@ -536,7 +594,16 @@ properties:
         default: {}
         properties:
           learning_rate: {description: Adam's step size (constant)., type: number, exclusiveMinimum: 0, default: 0.0003}
-          n_steps: {description: Env steps per rollout (one env)., type: integer, minimum: 2, default: 2048}
+          n_envs:
+            description: >
+              Copies of the env stepped one after the other in a rollout (SB3's DummyVecEnv); the
+              policy then acts for all of them in one forward pass. Not an SB3 default (which is
+              whatever env it is given): 8 copies with n_steps 256 keep SB3's 2048 samples per
+              update and cost less per env step than one copy with n_steps 2048 (README).
+            type: integer
+            minimum: 1
+            default: 8
+          n_steps: {description: "Env steps per copy of the env per rollout (a rollout: n_envs x n_steps samples).", type: integer, minimum: 1, default: 256}
           batch_size: {description: Minibatch size of the updates., type: integer, minimum: 2, default: 64}
           n_epochs: {description: Passes over each rollout., type: integer, minimum: 1, default: 10}
           gae_lambda: {description: "GAE's lambda.", type: number, minimum: 0, maximum: 1, default: 0.95}

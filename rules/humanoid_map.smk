@@ -1,0 +1,80 @@
+# `snakemake -j2 humanoid_map`: the humanoid under other readings of Sec. 4.2. Each cell of
+# config["humanoid_map"]["cells"] is a variant (trained by rules/sensitivity.smk's train_variant on
+# the map's own seeds and trial count); the cells of humanoid_map.protocol also run at the paper's
+# protocol. Every reading's behaviours (the returns of sitting, falling and the scripted stand-up)
+# are computed beside its runs.
+
+
+rule behaviours:
+    input:
+        config=f"{SENS}/{{variant}}/humanoid/config.yaml",
+    output:
+        f"{SENS}/{{variant}}/humanoid/behaviours.json",
+    params:
+        gsbfn=GSBFN,
+    log:
+        f"{RESULTS}/logs/humanoid_map/behaviours_{{variant}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/humanoid_map/behaviours_{{variant}}.tsv"
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "{params.gsbfn} behaviours --config {input.config} --out {output} > {log} 2>&1"
+
+
+use rule behaviours as behaviours_main with:
+    input:
+        config=f"{RESULTS}/humanoid/config.yaml",
+    output:
+        f"{RESULTS}/humanoid/behaviours.json",
+    log:
+        f"{RESULTS}/logs/humanoid_map/behaviours_main.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/humanoid_map/behaviours_main.tsv"
+
+
+rule units:
+    # Where the actor's units lie and which trials allocated them (the main runs, or a reading's).
+    input:
+        runs=lambda w: [f"{d}/run.json" for d in get_unit_run_dirs(w.which)],
+    output:
+        f"{RESULTS}/humanoid_map/units_{{which}}.json",
+    wildcard_constraints:
+        which="main|hprot-[a-z0-9-]+",
+    params:
+        gsbfn=GSBFN,
+        runs=lambda w: get_unit_run_dirs(w.which),
+    log:
+        f"{RESULTS}/logs/humanoid_map/units_{{which}}.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "{params.gsbfn} units --runs {params.runs} --out {output} > {log} 2>&1"
+
+
+rule humanoid_map_table:
+    input:
+        main=f"{RESULTS}/humanoid/behaviours.json",
+        summaries=[variant_summary(n) for n in HMAP],
+        behaviours=[f"{SENS}/{n}/humanoid/behaviours.json" for n in HMAP],
+        units=[f"{RESULTS}/humanoid_map/units_{w}.json" for w in get_unit_sets()],
+        protocol=[variant_summary(n) for n in HPROT],
+    output:
+        table=report(f"{REPORT}/humanoid_map.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
+        figure=report(f"{FIGURES}/humanoid_map.png", caption="../report/humanoid_map.rst", category="Humanoid map"),
+    log:
+        f"{RESULTS}/logs/humanoid_map/table.log",
+    run:
+        from gsbfn.humanoid_map import write_humanoid_map
+
+        cells = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
+                  "curves": variant_summary(n).replace("summary.json", "curves.npz"),
+                  "behaviours": f"{SENS}/{n}/humanoid/behaviours.json"} for n in HMAP]
+        protocol = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n)} for n in HPROT]
+        units = {get_unit_sets()[w]: f"{RESULTS}/humanoid_map/units_{w}.json" for w in get_unit_sets()}
+        write_humanoid_map(config, cells, input.main, output.table, output.figure, units, protocol)
+
+
+rule humanoid_map:
+    input:
+        rules.humanoid_map_table.output,

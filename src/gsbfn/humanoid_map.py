@@ -1,0 +1,270 @@
+"""The humanoid's map of readings (`snakemake -j2 humanoid_map`): what each reading of Sec. 4.2
+makes optimal, what A-/AE-GSBFN learn under it, where their units go, and the claims re-tested at
+the paper's protocol under the readings chosen for it.
+
+Inputs are results files only (summaries, curves, behaviours, run directories), never a live run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from . import config as C
+from .figures.common import METHOD_STYLE, plt, save
+from .files import atomic_write_bytes, atomic_write_json, read_trials_csv
+from .report import VERDICT_RULE, humanoid_section
+from .stats import success_interval
+
+STATE_NAMES = ("θ_W", "θ̇_W", "θ_K", "θ̇_K", "θ_A", "θ̇_A", "θ_P", "θ̇_P")  # Eq. (15)
+
+
+# ---------------------------------------------------------------------- what a reading makes optimal
+def behaviours(task_cfg: dict) -> dict:
+    """The returns of sitting, falling at once and the scripted stand-up under one humanoid
+    section (its reward reading, discount and the env parameters), as tasks.humanoid.behaviours
+    computes them, with the per-step gamma of agent.gamma_per."""
+    from .tasks.humanoid.behaviours import returns_table  # DART: only where a behaviour is simulated
+
+    params = replace(C.humanoid_params(task_cfg), info_sensors=False)
+    return returns_table(params, C.step_discount(task_cfg))
+
+
+def write_behaviours(task_cfg: dict, out: Path) -> dict:
+    table = behaviours(task_cfg)
+    atomic_write_json(out, table)
+    return table
+
+
+# ---------------------------------------------------------------------- where the units go
+def unit_spread(run_dirs: list[Path]) -> dict:
+    """Per method: the actor's final centres per state dimension (Eq. 15) as the median over runs
+    of each run's 5th, 50th and 95th percentile, and the number of allocations per trial by the
+    trial's Fig. 10 stage (0 none, 1 falls back, 2 rises and falls forward, 3 stands), summed over
+    runs: how many trials of each stage there were and how many actor units they added."""
+    out: dict = {}
+    for d in run_dirs:
+        d = Path(d)
+        run = json.loads((d / "run.json").read_text())
+        with np.load(d / "network.npz") as z:
+            centres = z["actor_centres"]
+        trials = read_trials_csv(d / "trials.csv")
+        m = out.setdefault(run["method"], {"runs": 0, "percentiles": [], "stage_trials": [0] * 4,
+                                            "stage_alloc": [0] * 4, "trials": 0, "alloc": 0})
+        m["runs"] += 1
+        if len(centres):
+            m["percentiles"].append(np.percentile(centres, [5, 50, 95], axis=0).tolist())
+        for st in range(4):
+            sel = trials["stage"] == st
+            m["stage_trials"][st] += int(sel.sum())
+            m["stage_alloc"][st] += int(trials["alloc_actor"][sel].sum())
+        m["trials"] += len(trials["trial"])
+        m["alloc"] += int(trials["alloc_actor"].sum())
+    for m in out.values():
+        p = np.array(m.pop("percentiles"))  # runs x 3 x dim
+        m["centre_percentiles"] = np.median(p, axis=0).tolist() if len(p) else []
+    return out
+
+
+def write_unit_spread(run_dirs: list[Path], out: Path) -> dict:
+    spread = unit_spread(run_dirs)
+    atomic_write_json(out, spread)
+    return spread
+
+
+# ---------------------------------------------------------------------- one cell's outcome
+def outcome(summary: dict, curves, method: str) -> dict:
+    """What the runs of one method learned: stand-ups (the headline criterion), training trials
+    that stood, breast heights, Fig. 10 stages, units, steps and cost (from summary.json and
+    curves.npz of the cell's runs)."""
+    e = summary["methods"][method]
+    n = len(e["seeds"])
+    succ = np.asarray(curves[f"{method}_success"], dtype=float)  # runs x trials
+    max_h = np.asarray(curves[f"{method}_max_height"], dtype=float)
+    tenth = max(1, succ.shape[1] // 10)
+    firsts = e.get("first_stage_trial", {})
+    walls = [w for w in e["wall_time_s"] if w is not None]
+    return {
+        "runs": n, "trials": e["trials"], "criterion": e["criterion"],
+        "stood": int(sum(e["success"])),
+        "stood_any_trial": int(np.sum(succ.max(axis=1) > 0)),
+        "stood_last_tenth": float(succ[:, -tenth:].mean()),
+        "max_height_best": float(np.mean(max_h.max(axis=1))),
+        "max_height_last_tenth": float(np.mean(max_h[:, -tenth:])),
+        "stages": {st: sum(f is not None for f in firsts.get(str(st), [])) for st in (1, 2, 3)},
+        "n_actor": float(np.mean(e["n_actor"])),
+        "steps_last_tenth": float(np.mean(e["mean_steps_last_tenth"])),
+        "total_steps": int(sum(e["total_steps"])),
+        "wall_s": float(sum(walls)) if len(walls) == n else None,
+    }
+
+
+def _load_cell(summary_path: Path, curves_path: Path) -> tuple[dict, dict]:
+    summary = json.loads(Path(summary_path).read_text())
+    with np.load(curves_path) as z:
+        curves = {k: z[k] for k in z.files}
+    return summary, curves
+
+
+# ---------------------------------------------------------------------- the document
+def _fmt_set(changes: dict, prefix: str = "") -> str:
+    parts = []
+    for k, v in changes.items():
+        if isinstance(v, dict):
+            parts.append(_fmt_set(v, f"{prefix}{k}."))
+        else:
+            parts.append(f"{prefix}{k} = {v}")
+    return ", ".join(p for p in parts if p) or "nothing (the main configuration)"
+
+
+def _behaviour_cell(b: dict) -> str:
+    d = b["behaviours"]
+    return (f"sit {d['sit']['discounted']:.4g}, fall {d['fall']['discounted']:.4g}, stand "
+            f"{d['stand']['discounted']:.4g}: **{b['best_discounted']}**")
+
+
+def _stages(o: dict) -> str:
+    return " / ".join(str(o["stages"][st]) for st in (1, 2, 3))
+
+
+def _cost(o: dict) -> str:
+    return "—" if o["wall_s"] is None else f"{o['wall_s'] / 60:.0f}"
+
+
+def behaviours_table(rows: list[tuple[str, str, dict]]) -> list[str]:
+    """rows: (name, what changes, behaviours.json)."""
+    L = ["| reading | what changes | γ per step | sit: return (discounted) | fall at once: return (discounted), "
+         "steps | scripted stand-up: return (discounted) | first by the discounted return | r of the first step "
+         "of sitting |", "|---|---|---|---|---|---|---|---|"]
+    for name, what, b in rows:
+        d = b["behaviours"]
+        L.append(f"| {name} | {what} | {b['gamma_per_step']:.5g} | {d['sit']['return']:.4g} ({d['sit']['discounted']:.4g}) | "
+                 f"{d['fall']['return']:.4g} ({d['fall']['discounted']:.4g}), {d['fall']['steps']} | "
+                 f"{d['stand']['return']:.4g} ({d['stand']['discounted']:.4g}) | **{b['best_discounted']}** | "
+                 f"{b['sit_first_reward']:.3g} |")
+    return L
+
+
+def map_table(cells: list[dict]) -> list[str]:
+    """cells: dicts with name, what, behaviours, outcomes (method -> outcome)."""
+    L = ["| cell | what changes | first by the discounted return (sit, fall, stand) | method | stands after "
+         "training (95 % CI) | runs that stood in a training trial | training trials that stood, last tenth | "
+         "max breast height [m]: best trial / last tenth (mean over runs) | runs reaching stage i / ii / iii | "
+         "actor units | steps per trial, last tenth | cost [core-min] |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in cells:
+        for method, o in c["outcomes"].items():
+            ci = success_interval(o["stood"], o["runs"])
+            L.append(f"| {c['name']} | {c['what']} | {_behaviour_cell(c['behaviours'])} | {method.upper()}-GSBFN | "
+                     f"{o['stood']}/{o['runs']} [{ci.low:.2f}, {ci.high:.2f}] | {o['stood_any_trial']}/{o['runs']} | "
+                     f"{o['stood_last_tenth']:.3f} | {o['max_height_best']:.3f} / {o['max_height_last_tenth']:.3f} | "
+                     f"{_stages(o)} | {o['n_actor']:.0f} | {o['steps_last_tenth']:.0f} | {_cost(o)} |")
+    return L
+
+
+def units_table(name: str, spread: dict) -> list[str]:
+    L = [f"Where the actor's units lie after training ({name}; median over runs of each run's 5th / 50th / 95th "
+         "percentile of the centres, per entry of s, Eq. 15):", "",
+         "| method | " + " | ".join(STATE_NAMES) + " |", "|---|" + "---|" * len(STATE_NAMES)]
+    for method, m in spread.items():
+        p = np.array(m["centre_percentiles"])
+        if p.size == 0:
+            continue
+        L.append(f"| {method.upper()}-GSBFN | " + " | ".join(f"{p[0, j]:.2f} / {p[1, j]:.2f} / {p[2, j]:.2f}"
+                                                          for j in range(p.shape[1])) + " |")
+    L += ["", "Allocations by the stage of the trial they happened in (all runs together):", "",
+          "| method | trials | actor units allocated | per trial | stage 0 (none): trials, units per trial | "
+          "stage i | stage ii | stage iii |", "|---|---|---|---|---|---|---|---|"]
+    for method, m in spread.items():
+        cells = []
+        for st in range(4):
+            t, a = m["stage_trials"][st], m["stage_alloc"][st]
+            cells.append(f"{t}, {a / t:.2f}" if t else "0, —")
+        L.append(f"| {method.upper()}-GSBFN | {m['trials']} | {m['alloc']} | {m['alloc'] / max(1, m['trials']):.2f} | "
+                 + " | ".join(cells) + " |")
+    return L
+
+
+def plot_map(cells: list[dict], l_stand: float, out_png: Path):
+    """Per cell and method: the runs that stand after training (Wilson interval) and the mean
+    breast height of the last tenth of trials per run."""
+    rows = [(c["name"], m, o) for c in cells for m, o in c["outcomes"].items()]
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(max(6.0, 0.55 * len(rows) + 2.0), 6.0), sharex=True)
+    x = np.arange(len(rows))
+    for i, (_, method, o) in enumerate(rows):
+        st = METHOD_STYLE[method]
+        e = success_interval(o["stood"], o["runs"])
+        ax1.bar(i, e.value, color=st["color"], alpha=0.7, yerr=[[e.value - e.low], [e.high - e.value]], capsize=2)
+        ax1.plot(i, o["stood_any_trial"] / o["runs"], "k^", ms=4)
+        ax2.bar(i, o["max_height_last_tenth"], color=st["color"], alpha=0.7)
+        ax2.plot(i, o["max_height_best"], "kv", ms=4)
+    ax1.set_ylim(0, 1.05)
+    ax1.set_ylabel("runs standing after training")
+    ax1.plot([], [], "k^", ms=4, label="runs that stood in some training trial")
+    ax1.legend(fontsize=7, loc="upper left")
+    ax2.axhline(l_stand, color="0.4", lw=0.8, ls="--")
+    ax2.text(len(rows) - 0.5, l_stand, "l_stand", fontsize=7, ha="right", va="bottom")
+    ax2.set_ylabel("max breast height [m]")
+    ax2.plot([], [], "kv", ms=4, label="best trial (mean over runs)")
+    ax2.legend(fontsize=7, loc="lower left")
+    ax2.set_ylim(0.15, l_stand + 0.03)
+    ax2.set_xticks(x, [f"{n} ({m.upper()})" for n, m, _ in rows], rotation=40, ha="right", fontsize=7)
+    ax1.set_title("The humanoid under each reading (bars: last tenth of trials; colour: method)", fontsize=9)
+    save(fig, out_png)
+
+
+def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_md: Path, out_png: Path,
+                       unit_files: dict | None = None, protocol: list[dict] | None = None):
+    """paper_report/humanoid_map.md and its figure.
+
+    cells: per map cell {name, about, set, summary, curves, behaviours} (paths); unit_files:
+    label -> units.json; protocol: per protocol reading {name, about, set, summary}."""
+    hm = cfg["humanoid_map"]
+    loaded = []
+    for c in cells:
+        summary, curves = _load_cell(c["summary"], c["curves"])
+        loaded.append({"name": c["name"], "what": c.get("about") or _fmt_set(c["set"]),
+                       "behaviours": json.loads(Path(c["behaviours"]).read_text()),
+                       "outcomes": {m: outcome(summary, curves, m) for m in ("a", "ae") if m in summary["methods"]}})
+    cost = sum(o["wall_s"] or 0.0 for c in loaded for o in c["outcomes"].values())
+    steps = sum(o["total_steps"] for c in loaded for o in c["outcomes"].values())
+    fig_rel = os.path.relpath(Path(out_png).parent, Path(out_md).parent)
+    L = ["# The humanoid under other readings of Sec. 4.2", "",
+         "Generated by `snakemake -j2 humanoid_map` from the runs it trained; do not edit by hand.", "",
+         f"Each cell is one reading of the paper, screened with {', '.join(m.upper() + '-GSBFN' for m in hm['methods'])} "
+         f"on {hm['seeds']} seeds × {hm['trials']} trials (the cell's `set` over config.yaml's humanoid section: "
+         f"`humanoid_map.cells`). All cells together: {len(loaded)} cells, {steps:,} control steps, "
+         f"{cost / 3600:.1f} core-hours.", "",
+         "## What each reading makes optimal", "",
+         "Before training on a reading, the returns it gives three scripted behaviours, from the sitting start "
+         "(undiscounted, and discounted from t = 0 with the reading's γ per control step): sitting still for the "
+         "whole trial; opening the hips at full speed, which throws the robot backward off the chair within a "
+         "quarter of a second (falling at once); and the scripted open-loop stand-up of the tests (up by 1.9 s, "
+         "then held: a success). A learner that maximizes the discounted return has no reason to stand where "
+         "standing is not first.", ""]
+    main_b = json.loads(Path(main_behaviours).read_text())
+    L += behaviours_table([("main (config.yaml)", "—", main_b)]
+                          + [(c["name"], c["what"], c["behaviours"]) for c in loaded])
+    L += ["", "## The map", "",
+          "Stands after training: the headline criterion (`success.criterion`) of each run. Max breast height: "
+          "per trial (l_stand = 0.35 m upright, 0.26 m sitting, below l_down = 0.20 m fallen). Stages as Fig. 10 "
+          "(i falls backward, ii rises then falls forward, iii stands); cost: the runs' wall time, summed.", ""]
+    L += map_table(loaded)
+    L += ["", f"![the map]({fig_rel}/{Path(out_png).name})", ""]
+    if unit_files:
+        L += ["## Where the units go", ""]
+        for label, path in unit_files.items():
+            L += units_table(label, json.loads(Path(path).read_text())) + [""]
+    if protocol:
+        L += ["## Re-tested at the paper's protocol", "", VERDICT_RULE, ""]
+        for p in protocol:
+            s = json.loads(Path(p["summary"]).read_text())
+            sec = humanoid_section(cfg, s, fig_rel, title=f"Reading `{p['name']}`: {p.get('about') or _fmt_set(p['set'])}",
+                                   level=3, figures=False)
+            L += sec
+    atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
+    plot_map(loaded, float(cfg["humanoid"]["env"]["l_stand"]), out_png)
