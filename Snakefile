@@ -18,6 +18,7 @@ include: "rules/figures.smk"
 include: "rules/report.smk"
 include: "rules/sensitivity.smk"
 include: "rules/baseline.smk"
+include: "rules/positive_control.smk"
 include: "rules/humanoid_map.smk"
 
 

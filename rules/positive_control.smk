@@ -1,0 +1,123 @@
+# `snakemake -j2 positive_control`: the humanoid's positive control (src/gsbfn/positive_control/):
+# Stable-Baselines3's PPO on the GSBFN runs' own environment, one job per (reading, seed) of
+# config["positive_control"], then the aggregate and the report. Not part of `snakemake -j2`: it
+# needs the optional `control` extra (pip install -e '.[control]'), which the training jobs check.
+from gsbfn.positive_control import spec as pc_spec  # noqa: E402
+
+try:
+    pc_spec.check_readings(config)
+except gconf.ConfigError as exc:
+    raise WorkflowError(str(exc)) from None
+
+PC = f"{RESULTS}/positive_control"
+PC_READINGS = pc_spec.reading_names(config)
+PC_SEEDS = list(range(config["first_seed"], config["first_seed"] + config["positive_control"]["seeds"]))
+# Seconds of one env step of a training job, measured with -j2 on the 2-core reference machine
+# (results/benchmarks/positive_control/*.tsv); the SLURM profile asks for 3x that, plus 10 min.
+PC_STEP_SECONDS = 0.002
+
+
+def get_pc_run_dirs():
+    return [f"{PC}/{r}/seed{s}" for r in PC_READINGS for s in PC_SEEDS]
+
+
+def get_pc_runtime(wildcards):
+    """Minutes a positive-control training job may run (SLURM `runtime`)."""
+    return int(10 + 3 * PC_STEP_SECONDS * config["positive_control"]["env_steps"] / 60)
+
+
+localrules:
+    positive_control_config,
+
+
+wildcard_constraints:
+    reading=r"[a-z0-9][a-z0-9-]*",
+
+
+rule positive_control_config:
+    # What one reading's runs depend on (the humanoid env and discount, positive_control with
+    # this reading alone): changing another reading or the seed count keeps finished runs.
+    output:
+        f"{PC}/{{reading}}/config.yaml",
+    params:
+        section=lambda w: pc_spec.run_config(config, w.reading),
+    log:
+        f"{RESULTS}/logs/positive_control/{{reading}}_config.log",
+    run:
+        gconf.write_yaml(params.section, output[0])
+
+
+rule positive_control_train:
+    input:
+        config=f"{PC}/{{reading}}/config.yaml",
+    output:
+        episodes=f"{PC}/{{reading}}/seed{{seed}}/episodes.csv",
+        evaluation=f"{PC}/{{reading}}/seed{{seed}}/evaluation.json",
+        trajectory=f"{PC}/{{reading}}/seed{{seed}}/evaluation.npz",
+        model=f"{PC}/{{reading}}/seed{{seed}}/model.zip",
+        vecnormalize=f"{PC}/{{reading}}/seed{{seed}}/vecnormalize.pkl",
+        run=f"{PC}/{{reading}}/seed{{seed}}/run.json",
+    params:
+        gsbfn=GSBFN,
+    threads: 1
+    resources:
+        runtime=get_pc_runtime,
+        mem_mb=1500,
+    log:
+        f"{RESULTS}/logs/positive_control/{{reading}}_seed{{seed}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/positive_control/{{reading}}_seed{{seed}}.tsv"
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "{params.gsbfn} positive-control train --reading {wildcards.reading} --seed {wildcards.seed}"
+        " --config {input.config} --out $(dirname {output.run}) > {log} 2>&1"
+
+
+rule positive_control_aggregate:
+    input:
+        runs=[f"{d}/run.json" for d in get_pc_run_dirs()],
+        episodes=[f"{d}/episodes.csv" for d in get_pc_run_dirs()],
+    output:
+        summary=f"{PC}/summary.json",
+        curves=f"{PC}/curves.npz",
+    params:
+        gsbfn=GSBFN,
+        runs=get_pc_run_dirs(),
+    log:
+        f"{RESULTS}/logs/positive_control/aggregate.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/positive_control/aggregate.tsv"
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "{params.gsbfn} positive-control aggregate --runs {params.runs}"
+        " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
+
+
+rule positive_control_report:
+    # The GSBFN main runs' summary is shown beside PPO's when it exists; it is not an input, so
+    # that this target never trains them.
+    input:
+        summary=f"{PC}/summary.json",
+        curves=f"{PC}/curves.npz",
+    output:
+        table=report(f"{REPORT}/positive_control.md", caption="../report/positive_control.rst",
+                     category="Positive control"),
+        figure=report(f"{FIGURES}/positive_control.png", caption="../report/positive_control.rst",
+                      category="Positive control"),
+    params:
+        gsbfn=GSBFN,
+        gsbfn_summary=f"{RESULTS}/humanoid/summary.json",
+    log:
+        f"{RESULTS}/logs/positive_control/report.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "{params.gsbfn} positive-control report --summary {input.summary} --curves {input.curves}"
+        " --gsbfn-summary {params.gsbfn_summary} --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
+
+
+rule positive_control:
+    input:
+        rules.positive_control_report.output,
