@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .files import atomic_write_bytes, atomic_write_json, npz_bytes, read_trials_csv
+from .provenance import distinct, environment
 
 CURVE_COLUMNS = ("return", "steps", "success", "n_actor", "n_critic", "elim_actor", "elim_critic",
                  "final_height", "max_height", "stage")
@@ -32,7 +33,8 @@ def aggregate(task: str, run_dirs: list[Path], out_summary: Path, out_curves: Pa
         by_method.setdefault(run["method"], []).append((run, trials))
 
     summary = {"task": task, "methods": {},
-               "code_revisions": sorted({r.get("code_revision", "unknown") for rs in by_method.values() for r, _ in rs})}
+               "code_revisions": sorted({r.get("code_revision", "unknown") for rs in by_method.values() for r, _ in rs}),
+               "environments": distinct([environment(r) for rs in by_method.values() for r, _ in rs])}
     curves = {}
     for method, runs in sorted(by_method.items()):
         runs.sort(key=lambda rt: rt[0]["seed"])

@@ -19,7 +19,7 @@ import numpy as np
 from . import config as C
 from .agent import ActorCritic
 from .network import UnitCapError
-from .provenance import git_revision, package_versions
+from .provenance import git_revision, machine, package_versions
 from .files import atomic_write_bytes, atomic_write_json, npz_bytes
 from .tasks.maze import ContinuousMaze
 
@@ -428,6 +428,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         "task": task, "method": method, "seed": seed, "trials": n_trials,
         "summary": summary, "success_criterion": criterion,
         "config": cfg, "versions": package_versions(), "code_revision": git_revision(),
+        "machine": machine(),  # this sitting's CPU and SIMD levels (the numpy reference's last bits follow them)
         "resumed_from_trial": None if state is None else state["trial"],
         # The whole run's (every sitting's) time; us_per_step divides it by all the run's steps.
         "wall_time_s": None if total is None else round(total, 3),
