@@ -26,6 +26,12 @@ class UsageError(ValueError):
     """A command-line argument is wrong."""
 
 
+# The names of figures.FIGURES, written out so that the parser does not import every figure
+# module (the humanoid's imports DART); tests/test_cli_startup.py checks them against it.
+FIGURE_NAMES = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a", "fig8_standup",
+                "fig9_model", "fig10_stages", "fig11_bases")
+
+
 def _nonneg_int(name: str):
     def parse(text: str) -> int:
         try:
@@ -81,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     ag.add_argument("--out-curves", required=True, type=Path)
 
     fg = sub.add_parser("figure", help="draw one of the paper's figures from results")
-    fg.add_argument("name", choices=_figure_names())
+    fg.add_argument("name", choices=FIGURE_NAMES)
     fg.add_argument("--config", type=Path, default=None)
     fg.add_argument("--summary", type=Path, default=None)
     fg.add_argument("--curves", type=Path, default=None)
@@ -165,12 +171,6 @@ def _positive_control(args) -> int:
         S.write_report(args.summary, args.curves, args.out_md, args.out_figure, gsbfn_summary=args.gsbfn_summary)
         return 0
     raise UsageError(f"unknown positive-control command {args.pc_command!r}")
-
-
-def _figure_names():
-    from .figures import FIGURES
-
-    return sorted(FIGURES)
 
 
 def main(argv: list[str] | None = None) -> int:
