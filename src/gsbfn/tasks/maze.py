@@ -53,6 +53,14 @@ class MazeParams:
             raise ValueError(f"reward_sign={self.reward_sign!r}; allowed: {', '.join(REWARD_SIGNS)}")
 
 
+def default_params(config: dict | None = None) -> MazeParams:
+    """The maze of the default configuration, `config` (of the shape of config.yaml) laid over
+    it; a bad value raises gsbfn.config.ConfigError naming its key."""
+    from .. import config as C  # config builds MazeParams from this module, so it comes second
+
+    return C.maze_params(C.resolve(config or {})["maze"])
+
+
 def all_walls(p: MazeParams) -> np.ndarray:
     """Inner walls plus the four sides of the arena, as an (K, 4) array of segments."""
     x0, y0, x1, y1 = p.arena
@@ -93,12 +101,19 @@ class ContinuousMaze(gym.Env):
     Terminated when |s - G| <= goal_radius; truncated after `max_steps` steps.
 
     ## Arguments
-    `ContinuousMaze(params: MazeParams)`.
+    `ContinuousMaze(params: MazeParams | None = None, *, config: dict | None = None)`: without
+    `params`, the maze of the default configuration with `config` (a partial configuration of
+    the shape of config.yaml, e.g. `{"maze": {"env": {"wall_contact": "slide"}}}`) laid over it.
+    Registered with Gymnasium as `gsbfn/ContinuousMaze-v0` (`gymnasium.make(id, config=...)`).
     """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, params: MazeParams):
+    def __init__(self, params: MazeParams | None = None, *, config: dict | None = None):
+        if params is None:
+            params = default_params(config)
+        elif config is not None:
+            raise ValueError("ContinuousMaze: give params or config, not both")
         self.params = params
         x0, y0, x1, y1 = params.arena
         self.observation_space = gym.spaces.Box(
