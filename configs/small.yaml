@@ -16,3 +16,10 @@ humanoid:
   progress_every: 2
   recording:
     path_every: 2
+humanoid_map:          # `snakemake -j2 humanoid_map --configfile configs/small.yaml`: two cells, one at the protocol
+  seeds: 1
+  trials: 2
+  cells:
+    - {name: faithful, set: {}}
+    - {name: rate-gamma-s, about: "the running term a rate, gamma per second", set: {env: {reward_scale: rate}, agent: {gamma_per: second}}}
+  protocol: [rate-gamma-s]

@@ -70,7 +70,9 @@ rule humanoid_map_table:
         cells = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
                   "curves": variant_summary(n).replace("summary.json", "curves.npz"),
                   "behaviours": f"{SENS}/{n}/humanoid/behaviours.json"} for n in HMAP]
-        protocol = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n)} for n in HPROT]
+        protocol = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
+                     "behaviours": f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{VARIANTS[n]['cell']}/humanoid/behaviours.json"}
+                    for n in HPROT]
         units = {get_unit_sets()[w]: f"{RESULTS}/humanoid_map/units_{w}.json" for w in get_unit_sets()}
         write_humanoid_map(config, cells, input.main, output.table, output.figure, units, protocol)
 

@@ -7,6 +7,8 @@ rule report:
         # pipeline): the report's baseline section and the ledger's measured effects.
         baseline=[f"{BASELINE}/maze/summary.json", f"{FIGURES}/baseline.png"] if "maze" in TASKS else [],
         variants=[variant_summary(n) for n in REPORT_VARIANTS],
+        # What the main reading makes optimal (the returns of sitting, falling and standing up).
+        behaviours=[f"{RESULTS}/humanoid/behaviours.json"] if "humanoid" in TASKS else [],
     output:
         report(f"{REPORT}/README.md", caption="../report/paper_report.rst", category="Report"),
     params:
@@ -15,6 +17,7 @@ rule report:
         config_name=" + ".join(os.path.basename(f) for f in workflow.configfiles),
         baseline=f"--baseline {BASELINE}/maze/summary.json" if "maze" in TASKS else "",
         variants=" ".join(f"--variant {n} {variant_summary(n)}" for n in REPORT_VARIANTS),
+        behaviours=f"--behaviours {RESULTS}/humanoid/behaviours.json" if "humanoid" in TASKS else "",
     log:
         f"{RESULTS}/logs/report.log",
     conda:
@@ -22,4 +25,5 @@ rule report:
     shell:
         "{params.gsbfn} report --config {input.configs} --config-name '{params.config_name}'"
         " --summary {input.summaries} --figures-dir {params.figures_dir} {params.baseline} {params.variants}"
+        " {params.behaviours}"
         " --out {output} > {log} 2>&1"

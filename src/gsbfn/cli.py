@@ -102,6 +102,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--baseline", type=Path, default=None, help="summary.json of the fixed-grid runs")
     rp.add_argument("--variant", nargs=2, action="append", default=[], metavar=("NAME", "SUMMARY"),
                     help="a sensitivity variant's summary.json, for the ledger's measured effects (repeatable)")
+    rp.add_argument("--behaviours", type=Path, default=None,
+                    help="the humanoid's behaviours.json (gsbfn behaviours): what the main reading makes optimal")
     bh = sub.add_parser("behaviours", help="the humanoid's returns of sitting, falling at once and the scripted stand-up")
     bh.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
     bh.add_argument("--out", required=True, type=Path, help="JSON file to write")
@@ -162,7 +164,10 @@ def _positive_control(args) -> int:
         for d in args.runs:
             if not (d / "run.json").exists():
                 raise UsageError(f"--runs {d}: no run.json there (not a finished positive-control run)")
-        S.aggregate(args.runs, args.out_summary, args.out_curves)
+        try:
+            S.aggregate(args.runs, args.out_summary, args.out_curves)
+        except ValueError as exc:  # runs that do not belong together
+            raise UsageError(f"--runs: {exc}") from None
         return 0
     if args.pc_command == "report":
         for flag, path in (("--summary", args.summary), ("--curves", args.curves)):
@@ -223,7 +228,8 @@ def _dispatch(args) -> int:
             if name not in known:
                 raise UsageError(f"--variant {name}: not in sensitivity.variants ({', '.join(sorted(known))})")
         write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name,
-                     baseline=args.baseline, variants={n: Path(p) for n, p in args.variant})
+                     baseline=args.baseline, variants={n: Path(p) for n, p in args.variant},
+                     behaviours=args.behaviours)
         return 0
     if args.command == "behaviours":
         from .humanoid_map import write_behaviours

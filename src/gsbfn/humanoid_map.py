@@ -17,7 +17,7 @@ import numpy as np
 from . import config as C
 from .figures.common import METHOD_STYLE, plt, save
 from .files import atomic_write_bytes, atomic_write_json, read_trials_csv
-from .report import VERDICT_RULE, humanoid_section
+from .report import BEHAVIOURS_TEXT, VERDICT_RULE, _num, behaviours_table, humanoid_section
 from .stats import success_interval
 
 STATE_NAMES = ("θ_W", "θ̇_W", "θ_K", "θ̇_K", "θ_A", "θ̇_A", "θ_P", "θ̇_P")  # Eq. (15)
@@ -123,8 +123,8 @@ def _fmt_set(changes: dict, prefix: str = "") -> str:
 
 def _behaviour_cell(b: dict) -> str:
     d = b["behaviours"]
-    return (f"sit {d['sit']['discounted']:.4g}, fall {d['fall']['discounted']:.4g}, stand "
-            f"{d['stand']['discounted']:.4g}: **{b['best_discounted']}**")
+    return (f"sit {_num(d['sit']['discounted'])}, fall {_num(d['fall']['discounted'])}, stand "
+            f"{_num(d['stand']['discounted'])}: **{b['best_discounted']}**")
 
 
 def _stages(o: dict) -> str:
@@ -133,20 +133,6 @@ def _stages(o: dict) -> str:
 
 def _cost(o: dict) -> str:
     return "—" if o["wall_s"] is None else f"{o['wall_s'] / 60:.0f}"
-
-
-def behaviours_table(rows: list[tuple[str, str, dict]]) -> list[str]:
-    """rows: (name, what changes, behaviours.json)."""
-    L = ["| reading | what changes | γ per step | sit: return (discounted) | fall at once: return (discounted), "
-         "steps | scripted stand-up: return (discounted) | first by the discounted return | r of the first step "
-         "of sitting |", "|---|---|---|---|---|---|---|---|"]
-    for name, what, b in rows:
-        d = b["behaviours"]
-        L.append(f"| {name} | {what} | {b['gamma_per_step']:.5g} | {d['sit']['return']:.4g} ({d['sit']['discounted']:.4g}) | "
-                 f"{d['fall']['return']:.4g} ({d['fall']['discounted']:.4g}), {d['fall']['steps']} | "
-                 f"{d['stand']['return']:.4g} ({d['stand']['discounted']:.4g}) | **{b['best_discounted']}** | "
-                 f"{b['sit_first_reward']:.3g} |")
-    return L
 
 
 def map_table(cells: list[dict]) -> list[str]:
@@ -173,6 +159,7 @@ def units_table(name: str, spread: dict) -> list[str]:
     for method, m in spread.items():
         p = np.array(m["centre_percentiles"])
         if p.size == 0:
+            L.append(f"| {method.upper()}-GSBFN | " + " | ".join("no units" for _ in STATE_NAMES) + " |")
             continue
         L.append(f"| {method.upper()}-GSBFN | " + " | ".join(f"{p[0, j]:.2f} / {p[1, j]:.2f} / {p[2, j]:.2f}"
                                                           for j in range(p.shape[1])) + " |")
@@ -222,8 +209,8 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
     """paper_report/humanoid_map.md and its figure.
 
     cells: per map cell {name, about, set, summary, curves, behaviours} (paths); unit_files:
-    label -> units.json; protocol: per protocol reading {name, about, set, summary}."""
-    hm = cfg["humanoid_map"]
+    label -> units.json; protocol: per protocol reading {name, about, set, summary, behaviours}."""
+    hm, env = cfg["humanoid_map"], cfg["humanoid"]["env"]
     loaded = []
     for c in cells:
         summary, curves = _load_cell(c["summary"], c["curves"])
@@ -240,19 +227,15 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
          f"`humanoid_map.cells`). All cells together: {len(loaded)} cells, {steps:,} control steps, "
          f"{cost / 3600:.1f} core-hours.", "",
          "## What each reading makes optimal", "",
-         "Before training on a reading, the returns it gives three scripted behaviours, from the sitting start "
-         "(undiscounted, and discounted from t = 0 with the reading's γ per control step): sitting still for the "
-         "whole trial; opening the hips at full speed, which throws the robot backward off the chair within a "
-         "quarter of a second (falling at once); and the scripted open-loop stand-up of the tests (up by 1.9 s, "
-         "then held: a success). A learner that maximizes the discounted return has no reason to stand where "
-         "standing is not first.", ""]
+         BEHAVIOURS_TEXT, ""]
     main_b = json.loads(Path(main_behaviours).read_text())
     L += behaviours_table([("main (config.yaml)", "—", main_b)]
                           + [(c["name"], c["what"], c["behaviours"]) for c in loaded])
     L += ["", "## The map", "",
           "Stands after training: the headline criterion (`success.criterion`) of each run. Max breast height: "
-          "per trial (l_stand = 0.35 m upright, 0.26 m sitting, below l_down = 0.20 m fallen). Stages as Fig. 10 "
-          "(i falls backward, ii rises then falls forward, iii stands); cost: the runs' wall time, summed.", ""]
+          f"per trial (l_stand = {env['l_stand']} m upright, {main_b['behaviours']['sit']['max_height']:.3f} m "
+          f"sitting, below l_down = {env['l_down']} m fallen). Stages as Fig. 10 (i falls backward, ii rises then "
+          "falls forward, iii stands); cost: the runs' wall time, summed.", ""]
     L += map_table(loaded)
     L += ["", f"![the map]({fig_rel}/{Path(out_png).name})", ""]
     if unit_files:
@@ -264,7 +247,8 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
         for p in protocol:
             s = json.loads(Path(p["summary"]).read_text())
             sec = humanoid_section(cfg, s, fig_rel, title=f"Reading `{p['name']}`: {p.get('about') or _fmt_set(p['set'])}",
-                                   level=3, figures=False)
+                                   level=3, figures=False, behaviours=json.loads(Path(p["behaviours"]).read_text()),
+                                   reading=p["name"])
             L += sec
     atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
-    plot_map(loaded, float(cfg["humanoid"]["env"]["l_stand"]), out_png)
+    plot_map(loaded, float(env["l_stand"]), out_png)

@@ -39,6 +39,24 @@ HUMANOID_LEDGER = [
      "printed non-negative", "env.reward_reading",
      {"penalty": "both negated: r <= 0, 0 when upright, a large penalty for falling early",
       "as_printed": "the printed signs"}),
+    ("Time unit of the running reward, Eq. (17)", "r(t) per control step, with Δt = 0.01 s written into Eq. (2)",
+     "env.reward_scale",
+     {"per_step": "as printed: the term is one control step's reward, so sitting through a trial costs 1000 times "
+                  "the term and far more than falling at once (returns of the three behaviours below)",
+      "rate": "a rate per second, earned x Δt per step (Doya 2000's discretization of a continuous-time reward)"}),
+    ("Weight of the failure term, Eq. (17)", "20|t_total - t| on failure, the same factor 20 as the running term",
+     "env.failure_weight",
+     "as printed. The printed term equals lying at l_down for the rest of the trial only when the running term is a "
+     "rate; per step, that equivalence needs a weight of 1/Δt = 100"),
+    ("Time unit of gamma (and lambda)", "gamma = 0.9, lambda = 0.6 with Δt = 0.01 s, no unit given",
+     "agent.gamma_per",
+     {"control_step": "as printed, per 0.01 s step: a horizon of about 0.1 s, while a stand-up takes 1-2 s",
+      "second": "per second of task time (0.9^Δt per step), as the continuous-time actor-critic (Doya 2000) "
+                "discounts"}),
+    ("Allocation test, Eq. (10)", "max_i a_i(s(t)) < a_min, a_i the radial activation of Eq. (9)",
+     "network.allocation_test",
+     {"a": "as printed, on a_i", "b": "on the normalized b_i (Eq. 8): a lone unit has b = 1 everywhere, so each "
+                                      "network stops at one unit"}),
     ("M for an 8-D state", "M = diag(2.0, 0.57, 2.0, 0.57, 2.0, 0.57): six entries", "network.shape",
      "the pitch pair (theta_P, its rate) takes the joints' widths (2.0, 0.57): angles in rad, rates in rad/s alike"),
     ("Fall", "'the robot fell down'", None,
@@ -314,18 +332,34 @@ def measured_effect(cfg: dict, task: str, key: str | None, main: dict | None, va
                                                   for x in ("ae", "a") if x in main["methods"])
                          for c in SUCCESS_CRITERIA if c != cur) + " (the main runs, read otherwise)"
     found = ledger_variants(cfg, task, key) if key.split(".")[0] not in ROOT_SECTIONS else []
-    if not found:
+    cells = ledger_map_cells(cfg, key) if task == "humanoid" else []
+    if cells:
+        found = [v for v in found if v["name"] not in cells]  # measured in the map instead
+    if not found and not cells:
         return "not measured"
-    cells = []
+    if not found:
+        return _map_link(cells)
+    measured = []
     for v in found:
         path = variants.get(v["name"])
         if path is None or main is None:
-            cells.append(f"`{v['name']}`: see [sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`)")
+            measured.append(f"`{v['name']}`: see [sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`)")
             continue
         m = json.loads(Path(path).read_text())["methods"]
-        cells.append(f"`{v['name']}` ({v.get('about', '')}): success {_counts(m)} (main: {_counts(main['methods'])}); "
-                     f"actor units {_units(m)} (main: {_units(main['methods'])})")
-    return "; ".join(cells)
+        measured.append(f"`{v['name']}` ({v.get('about', '')}): success {_counts(m)} (main: {_counts(main['methods'])}); "
+                        f"actor units {_units(m)} (main: {_units(main['methods'])})")
+    return "; ".join(measured + ([_map_link(cells)] if cells else []))
+
+
+def ledger_map_cells(cfg: dict, key: str) -> list[str]:
+    """The humanoid map's cells that change the ledger row's key (or keys within it)."""
+    return [c["name"] for c in cfg["humanoid_map"]["cells"]
+            if any(k == key or k.startswith(key + ".") for k in _flat_keys(c["set"]))]
+
+
+def _map_link(cells: list[str]) -> str:
+    return (f"cells {', '.join(f'`{c}`' for c in cells)} of [humanoid_map.md](humanoid_map.md) "
+            "(`snakemake -j2 humanoid_map`)")
 
 
 def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | None = None) -> list[str]:
@@ -365,10 +399,39 @@ def _stage_cell(firsts: list) -> str:
     return f"{len(seen)}/{len(firsts)} runs; first at trial {min(seen)}, median {int(np.median(seen))}"
 
 
+def _num(x: float) -> str:
+    """A return for a table: whole numbers with thousands separators from 1,000 on, else 4 digits."""
+    return f"{x:,.0f}" if abs(x) >= 1000 else f"{x:.4g}"
+
+
+def behaviours_table(rows: list[tuple[str, str, dict]]) -> list[str]:
+    """The returns of sitting, falling at once and the scripted stand-up under each reading;
+    rows: (name, what changes, the reading's behaviours.json)."""
+    L = ["| reading | what changes | γ per step | sit: return (discounted) | fall at once: return (discounted), "
+         "steps | scripted stand-up: return (discounted) | first by the discounted return | r of the first step "
+         "of sitting |", "|---|---|---|---|---|---|---|---|"]
+    for name, what, b in rows:
+        d = b["behaviours"]
+        L.append(f"| {name} | {what} | {b['gamma_per_step']:.5g} | {_num(d['sit']['return'])} ({_num(d['sit']['discounted'])}) | "
+                 f"{_num(d['fall']['return'])} ({_num(d['fall']['discounted'])}), {d['fall']['steps']} | "
+                 f"{_num(d['stand']['return'])} ({_num(d['stand']['discounted'])}) | **{b['best_discounted']}** | "
+                 f"{b['sit_first_reward']:.3g} |")
+    return L
+
+
+BEHAVIOURS_TEXT = (
+    "What the reading makes optimal: the returns of three scripted behaviours from the sitting start "
+    "(undiscounted, and discounted from t = 0 with the reading's γ per control step): sitting still for the whole "
+    "trial; opening the hips at full speed, which throws the robot backward off the chair within a quarter of a "
+    "second (falling at once); and the scripted open-loop stand-up of the tests (up by 1.9 s, then held: a "
+    "success). A learner that maximizes the discounted return has no reason to stand where standing is not first.")
+
+
 def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (Sec. 4.2)", level: int = 2,
-                     figures: bool = True) -> list[str]:
+                     figures: bool = True, behaviours: dict | None = None, reading: str = "main (config.yaml)") -> list[str]:
     """The humanoid's claims, stages and runs from a summary (the main runs, or a reading of the
-    humanoid map at the paper's protocol: another title, a deeper heading level, no figures)."""
+    humanoid map at the paper's protocol: another title, a deeper heading level, no figures), and
+    what the reading makes optimal (behaviours: its behaviours.json)."""
     m = s["methods"]
     have = [k for k in ("ae", "a") if k in m]
     runs = {k: len(m[k]["seeds"]) for k in have}
@@ -405,6 +468,8 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
                  f"{'the runs stop before that trial; ' if trials < k_paper else ''}the count follows the exploration "
                  f"noise, which the paper does not give |")
     L += ["", "Success by each reading:", ""] + success_readings(m, have, runs)
+    if behaviours is not None:
+        L += ["", BEHAVIOURS_TEXT, ""] + behaviours_table([(reading, "—", behaviours)])
     L += ["", "The stages of Fig. 10 in our training histories (first trial at which each appears):", "",
           "| method | i) falls backward | ii) stands up, falls forward | iii) stands and keeps balance |",
           "|---|---|---|---|"]
@@ -459,9 +524,10 @@ def _grid_count(cfg: dict) -> int:
 
 
 def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml",
-                 baseline: Path | None = None, variants: dict | None = None):
+                 baseline: Path | None = None, variants: dict | None = None, behaviours: Path | None = None):
     """paper_report/README.md. baseline: the grid runs' summary.json (the baseline section);
-    variants: sensitivity variant name -> summary.json, for the ledger's measured effects."""
+    variants: sensitivity variant name -> summary.json, for the ledger's measured effects;
+    behaviours: the humanoid's behaviours.json (what the main reading makes optimal)."""
     out = Path(out)
     fig_rel = os.path.relpath(Path(figures_dir), out.parent)
     sums = {json.loads(Path(p).read_text())["task"]: json.loads(Path(p).read_text()) for p in summaries}
@@ -491,10 +557,17 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
 
             L += baseline_section(cfg, sums["maze"], json.loads(Path(baseline).read_text()), fig_rel)
     if "humanoid" in sums:
-        L += humanoid_section(cfg, sums["humanoid"], fig_rel)
+        L += humanoid_section(cfg, sums["humanoid"], fig_rel,
+                              behaviours=None if behaviours is None else json.loads(Path(behaviours).read_text()))
     L += ["## Sensitivity", "",
           "How each verdict depends on the readings in the ledger below: [sensitivity.md](sensitivity.md), written by "
           "`snakemake -j2 sensitivity` (every alternative trained on the same seeds); where in the elimination "
-          "parameters AE-GSBFN could beat A-GSBFN: [claim_map.md](claim_map.md) (`snakemake -j2 claim_map`).", ""]
+          "parameters AE-GSBFN could beat A-GSBFN: [claim_map.md](claim_map.md) (`snakemake -j2 claim_map`). "
+          "The humanoid under other readings of Sec. 4.2 (the unit of γ, the reward's time unit, the failure term's "
+          "weight, the noise, u_max's unit, the allocation test, M's pitch pair, the torque limits), what each "
+          "reading makes optimal, where the units go, and the claims re-tested at the paper's protocol: "
+          "[humanoid_map.md](humanoid_map.md) (`snakemake -j2 humanoid_map`); a deep-RL agent (PPO) on the same "
+          "environment, the positive control: [positive_control.md](positive_control.md) "
+          "(`snakemake -j2 positive_control`).", ""]
     L += ledger_section(cfg, sums, sums, variants)
     atomic_write_bytes(out, ("\n".join(L) + "\n").encode())
