@@ -46,3 +46,23 @@ def test_only_keeps_the_other_sections(tmp_path, monkeypatch):
     assert out["sections"]["training_run"]["rows"] == [1]
     md = (tmp_path / "results.md").read_text()
     assert md.index("| kept |") < md.index("| new |") and "earlier run" in md
+
+
+def test_startup_reports_wall_times_and_the_heavy_imports(monkeypatch):
+    monkeypatch.setattr(bench, "STARTUP_COMMANDS", bench.STARTUP_COMMANDS[:1] + bench.STARTUP_COMMANDS[2:])
+    res = bench.startup(True, repeats=1)
+    help_row, maze_row = res["rows"]
+    assert help_row["argv"] == "gsbfn train --help" and "--no-record" in maze_row["argv"]
+    for row in res["rows"]:
+        assert 0 < row["min_s"] <= row["median_s"] and row["repeats"] == 1 and row["modules"] > 100
+        assert set(row["heavy_imported"]) <= set(bench.HEAVY_MODULES)
+        assert all(s >= 0 for s in row["heavy_imported"].values())
+    assert "dartpy" not in maze_row["heavy_imported"] and "numba" in maze_row["heavy_imported"]
+    assert res["table"].count("\n") == 3 and "`gsbfn train --help`" in res["table"]
+
+
+def test_imported_modules_reads_an_importtime_log():
+    log = ("import time: self [us] | cumulative | imported package\n"
+           "import time:       120 |        120 |   numpy._core\n"
+           "import time:      5000 |     250000 | numpy\n")
+    assert bench.imported_modules(log) == {"numpy._core": 0.00012, "numpy": 0.25}

@@ -23,7 +23,9 @@ Sections:
                   where a control step of the compiled training loop goes: DART's steps, the
                   env's Python around them, the reset, the learner's act and learn, the loop;
   humanoid_training_run
-                  a humanoid `train` run (100 trials; --quick: 10) as training_run.
+                  a humanoid `train` run (100 trials; --quick: 10) as training_run;
+  startup         the wall time of `gsbfn train --task maze --trials 1` (and of `--help`) in a fresh
+                  process, and which heavy modules it imported (python -X importtime).
 
 Times are medians (and minima) over repeats of time.perf_counter around many steps. The machine
 may be shared (its core count and load average are recorded): compare numbers of one results
@@ -515,7 +517,63 @@ def humanoid_training_run(quick: bool) -> dict:
             "rows": rows, "table": _training_table(rows), "note": _TRAINING_NOTE}
 
 
-SECTIONS = (maze_step_cost, growth, training_run, humanoid_step_cost, humanoid_overhead, humanoid_training_run)
+# ---------------------------------------------------------------------- start-up
+_MAZE_1 = ("train", "--task", "maze", "--method", "ae", "--seed", "1", "--trials", "1", "--quiet")
+STARTUP_COMMANDS = (("train --help", ("train", "--help")), ("maze, 1 trial", _MAZE_1),
+                    ("maze, 1 trial, --no-record", _MAZE_1 + ("--no-record",)))
+HEAVY_MODULES = ("numba", "scipy", "matplotlib", "rerun", "dartpy", "gsbfn.tasks.humanoid.env",
+                 "gsbfn.tasks.humanoid.render", "gsbfn.figures", "snakemake", "torch", "stable_baselines3")
+"""The modules the start-up section looks for: each costs 0.1 s or more to import."""
+
+
+def _gsbfn(argv: tuple, out: Path, *flags: str) -> subprocess.CompletedProcess:
+    """`python [flags] -m gsbfn ARGV` in a fresh process, a train command writing to `out`."""
+    extra = ["--out", str(out)] if argv[0] == "train" and "--help" not in argv else []
+    return subprocess.run([sys.executable, *flags, "-m", "gsbfn", *argv, *extra], capture_output=True, text=True,
+                          check=True)
+
+
+def imported_modules(importtime_stderr: str) -> dict[str, float]:
+    """Every module in a `python -X importtime` log, with the seconds its import took (cumulative:
+    with the modules it imported first)."""
+    out = {}
+    for line in importtime_stderr.splitlines():
+        parts = line.removeprefix("import time:").split("|")
+        if len(parts) == 3 and parts[1].strip().isdigit():
+            out[parts[2].strip()] = int(parts[1]) / 1e6
+    return out
+
+
+def startup(quick: bool, repeats: int | None = None) -> dict:
+    repeats = repeats or (3 if quick else 7)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        _gsbfn(_MAZE_1, Path(tmp) / "warm-up")  # compiles the kernels if the cache lacks them
+        for label, argv in STARTUP_COMMANDS:
+            times = []
+            for i in range(repeats):
+                t0 = time.perf_counter()
+                _gsbfn(argv, Path(tmp) / f"{label}-{i}")
+                times.append(time.perf_counter() - t0)
+            mods = imported_modules(_gsbfn(argv, Path(tmp) / f"{label}-imports", "-X", "importtime").stderr)
+            heavy = {m: round(mods[m], 3) for m in HEAVY_MODULES if m in mods}
+            rows.append({"command": label, "argv": "gsbfn " + " ".join(argv), "repeats": repeats,
+                         "median_s": round(float(np.median(times)), 3), "min_s": round(min(times), 3),
+                         "heavy_imported": heavy, "modules": len(mods)})
+    lines = ["| command | wall s, median (min) | modules imported | heavy ones among them (import s) |",
+             "|---|---|---|---|"]
+    for r in rows:
+        heavy = ", ".join(f"{m} ({s:.2f})" for m, s in r["heavy_imported"].items()) or "none"
+        lines.append(f"| `{r['argv']}` | {r['median_s']:.2f} ({r['min_s']:.2f}) | {r['modules']} | {heavy} |")
+    return {"title": "Start-up: a command in a fresh process", "rows": rows, "table": "\n".join(lines),
+            "note": f"`python -m gsbfn ...`, wall time over {repeats} runs each after a warm-up run (the compiled "
+                    "kernels loaded from numba's cache), `--out` a new directory each time; the modules from one "
+                    "more run under `python -X importtime` (its timer slows imports), the heavy ones of "
+                    + ", ".join(HEAVY_MODULES) + " with their cumulative import time"}
+
+
+SECTIONS = (maze_step_cost, growth, training_run, humanoid_step_cost, humanoid_overhead, humanoid_training_run,
+            startup)
 
 
 # ---------------------------------------------------------------------- driver
