@@ -1,0 +1,288 @@
+"""The humanoid's positive control (PPO on the same env) for real, at a tiny budget: the files'
+contents, determinism, resume after kill -9, the aggregate and report, bad input.
+
+Needs the optional `control` extra (stable-baselines3, torch); skipped without it."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import gsbfn_cmd, subprocess_env
+
+pytest.importorskip("stable_baselines3", reason="the positive control needs the 'control' extra: "
+                    "pip install -e '.[control]'")
+pytest.importorskip("torch", reason="the positive control needs the 'control' extra: pip install -e '.[control]'")
+
+from gsbfn import config as C  # noqa: E402
+from gsbfn.files import read_trials_csv  # noqa: E402
+from gsbfn.positive_control import spec as S  # noqa: E402
+from gsbfn.positive_control import summary as PS  # noqa: E402
+from gsbfn.tasks.humanoid.env import trial_stage  # noqa: E402
+
+OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "model.zip", "vecnormalize.pkl", "run.json")
+COMPARED = ("episodes.csv", "evaluation.json", "evaluation.npz")
+# Tiny budgets: 1024 env steps, checkpoints every 256; one env (exact resume) and two (the default's path).
+ONE_ENV = {"positive_control": {"env_steps": 1024, "checkpoint_every": 256, "ppo": {"n_envs": 1, "n_steps": 256}}}
+TWO_ENVS = {"positive_control": {"env_steps": 1024, "checkpoint_every": 256, "ppo": {"n_envs": 2, "n_steps": 128}}}
+
+
+def _write(path, data):
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _train_cmd(cfg_path, out, seed=1, reading="main"):
+    return gsbfn_cmd() + ["positive-control", "train", "--reading", reading, "--seed", str(seed), "--out", str(out),
+                          "--config", str(cfg_path)]
+
+
+def _train_all(jobs):
+    """Run (cfg_path, out, seed) trainings two at a time (2 cores); each must succeed."""
+    procs = []
+    for cfg_path, out, seed in jobs:
+        procs.append(subprocess.Popen(_train_cmd(cfg_path, out, seed), env=subprocess_env(), stdout=subprocess.PIPE,
+                                      stderr=subprocess.PIPE, text=True))
+        if len(procs) % 2 == 0:
+            procs[-2].wait()
+    for p in procs:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err[-3000:]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Seed 1 twice with one env, seed 1 killed after a checkpoint and resumed; seed 2 twice and seed
+    3 once with two envs."""
+    d = tmp_path_factory.mktemp("pc")
+    one, two = _write(d / "one.yaml", ONE_ENV), _write(d / "two.yaml", TWO_ENVS)
+    _train_all([(one, d / "a", 1), (one, d / "b", 1), (two, d / "c", 2), (two, d / "e", 2), (two, d / "f", 3)])
+    # kill -9 once the first checkpoint is there, then the same command again
+    proc = subprocess.Popen(_train_cmd(one, d / "k", 1), env=subprocess_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None and not (d / "k" / "checkpoint.pkl").exists():
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (d / "k" / "run.json").exists()
+    resumed = subprocess.run(_train_cmd(one, d / "k", 1), env=subprocess_env(), capture_output=True, text=True,
+                             timeout=600)
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    return d
+
+
+def test_run_files_hold_the_episodes_and_the_evaluation(runs):
+    d = runs / "a"
+    for name in OUTPUTS:
+        assert (d / name).exists(), name
+    run = json.loads((d / "run.json").read_text())
+    cfg = C.resolve(ONE_ENV)
+    env = cfg["humanoid"]["env"]
+    assert run["spec"]["gamma"] == C.step_discount(cfg["humanoid"]) == 0.9  # the reading's own discount
+    assert run["spec"]["humanoid"]["env"] == env and run["spec"]["reading"] == "main" and run["seed"] == 1
+    assert run["env_steps"] == 1024 and run["torch_threads"] == 1 and run["resumed_from_env_step"] is None
+    assert run["versions"]["torch"] and run["versions"]["stable-baselines3"] and run["wall_time_s"] > 0
+
+    header = (d / "episodes.csv").read_text().splitlines()[0].split(",")
+    assert tuple(header) == PS.EPISODE_COLUMNS
+    ep = read_trials_csv(d / "episodes.csv")
+    n = len(ep["episode"])
+    assert n == run["episodes"] >= 1 and list(ep["episode"]) == list(range(1, n + 1))
+    assert np.all(np.diff(ep["env_steps"]) == ep["steps"][1:]) and ep["env_steps"][0] == ep["steps"][0]  # one env
+    assert ep["env_steps"][-1] <= 1024 and np.all((ep["steps"] >= 1) & (ep["steps"] <= 1000))
+    for i in range(n):
+        fell, success = bool(ep["fell"][i]), bool(ep["success"][i])
+        assert (fell or ep["steps"][i] == 1000) and (not fell or not success)  # a fall or the 10 s limit ends it
+        assert ep["max_height"][i] >= ep["final_height"][i]
+        assert ep["stage"][i] == trial_stage(fell, ep["final_pitch"][i], ep["max_height"][i], success,
+                                             env["rise_height"])
+        assert ep["return"][i] < 0  # penalty reading: no step earns more than 0, standing still costs a little
+    rows = [{k: ep[k][i].item() for k in PS.EPISODE_COLUMNS} for i in range(n)]
+    assert run["training"] == PS.training_summary(rows)
+
+    ev = json.loads((d / "evaluation.json").read_text())
+    assert ev == run["evaluation"]
+    with np.load(d / "evaluation.npz") as z:
+        y, reward, action = z["y"], z["reward"], z["action"]
+    assert ev["steps"] == len(y) == len(reward) == len(action)
+    assert ev["max_height"] == y.max() and ev["final_height"] == y[-1]
+    assert math.isclose(ev["return"], math.fsum(reward), rel_tol=1e-9)
+    assert np.all(np.abs(action) <= env["u_max"]) and np.any(action != 0)
+    assert (ev["fell"] or ev["steps"] == 1000) and ev["stage"] == trial_stage(
+        ev["fell"], ev["final_pitch"], ev["max_height"], ev["success"], env["rise_height"])
+
+
+def test_saved_policy_is_the_evaluated_one(runs):
+    """model.zip and vecnormalize.pkl, loaded afresh, act as in evaluation.npz."""
+    import pickle
+
+    from stable_baselines3 import PPO
+
+    from gsbfn.positive_control.train import Tally, make_env
+
+    d = runs / "a"
+    run = json.loads((d / "run.json").read_text())
+    model = PPO.load(d / "model.zip", device="cpu")
+    norm = pickle.loads((d / "vecnormalize.pkl").read_bytes())
+    env, log = make_env(run["spec"], Tally())
+    obs, _ = env.reset()
+    with np.load(d / "evaluation.npz") as z:
+        want = z["action"]
+    for k in range(min(50, len(want))):
+        a, _ = model.predict(norm.normalize_obs(obs), deterministic=True)
+        obs, *_ = env.step(a)
+        assert np.array_equal(log.actions[-1], want[k]), k
+
+
+def test_same_seed_same_files_other_seed_other_files(runs):
+    for name in COMPARED:
+        assert (runs / "a" / name).read_bytes() == (runs / "b" / name).read_bytes(), name  # one env
+        assert (runs / "c" / name).read_bytes() == (runs / "e" / name).read_bytes(), name  # two envs
+    assert (runs / "a" / "episodes.csv").read_bytes() != (runs / "c" / "episodes.csv").read_bytes()
+    other = read_trials_csv(runs / "c" / "episodes.csv")
+    assert json.loads((runs / "c" / "run.json").read_text())["spec"]["ppo"]["n_envs"] == 2
+    assert other["env_steps"][-1] <= 1024 and np.all(np.diff(other["env_steps"]) > 0)
+
+
+def test_killed_run_resumes_to_the_same_files(runs):
+    run = json.loads((runs / "k" / "run.json").read_text())
+    assert run["resumed_from_env_step"] in (256, 512, 768, 1024) and run["resume_state_deviation"] == 0.0
+    for name in COMPARED:
+        assert (runs / "k" / name).read_bytes() == (runs / "a" / name).read_bytes(), name
+
+
+def test_aggregate_and_report(runs, tmp_path):
+    summary, curves = tmp_path / "summary.json", tmp_path / "curves.npz"
+    def aggregate(*dirs):
+        return subprocess.run(gsbfn_cmd() + ["positive-control", "aggregate", "--runs", *(str(runs / x) for x in dirs),
+                                             "--out-summary", str(summary), "--out-curves", str(curves)],
+                              env=subprocess_env(), capture_output=True, text=True)
+
+    proc = aggregate("a", "c")  # one env and two: not the same settings
+    assert proc.returncode == 2 and "other ppo" in proc.stderr and not summary.exists()
+    proc = aggregate("c", "e")
+    assert proc.returncode == 2 and "seeds trained twice" in proc.stderr
+    proc = aggregate("f", "c")
+    assert proc.returncode == 0, proc.stderr
+    s = json.loads(summary.read_text())
+    r = s["readings"]["main"]
+    runs_json = [json.loads((runs / x / "run.json").read_text()) for x in ("c", "f")]
+    assert r["seeds"] == [2, 3] and r["env_steps"] == [1024, 1024] and r["gamma"] == 0.9
+    assert r["stands"] == [j["evaluation"]["success"] for j in runs_json]
+    assert r["training"] == [j["training"] for j in runs_json]
+    with np.load(curves) as z:
+        assert np.array_equal(z["main__seed2__max_height"], read_trials_csv(runs / "c" / "episodes.csv")["max_height"])
+        with np.load(runs / "f" / "evaluation.npz") as ev:
+            assert np.array_equal(z["main__seed3__eval_y"], ev["y"])
+
+    # beside a (made-up) GSBFN summary in the aggregate's format, and without one
+    gsbfn = tmp_path / "humanoid" / "summary.json"
+    gsbfn.parent.mkdir()
+    gsbfn.write_text(json.dumps({"task": "humanoid", "methods": {m: {
+        "seeds": [1, 2, 3], "trials": 3000, "criterion": "greedy_rollout", "success": [False, True, False],
+        "total_steps": [600000, 610000, 620000], "wall_time_s": [300.0, 360.0, 420.0],
+        "first_stage_trial": {"1": [3, 4, None], "2": [None, 10, None], "3": [None, 2000, None]}} for m in ("a", "ae")}}))
+    md, png = tmp_path / "report" / "positive_control.md", tmp_path / "figs" / "positive_control.png"
+    for extra in ([], ["--gsbfn-summary", str(gsbfn)]):
+        proc = subprocess.run(gsbfn_cmd() + ["positive-control", "report", "--summary", str(summary), "--curves",
+                                             str(curves), "--out-md", str(md), "--out-figure", str(png), *extra],
+                              env=subprocess_env(), capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+    text = md.read_text()
+    k = sum(r["stands"])
+    assert text.startswith("# Positive control: PPO on the same environment")
+    from gsbfn.stats import success_interval
+
+    e = success_interval(k, 2)
+    assert f"| PPO, reading `main` (γ = 0.9) | 2 | {k}/2 [{e.low:.2f}, {e.high:.2f}] |" in text
+    assert "| A-GSBFN (main runs, 3000 trials) | 3 | 1/3 [" in text and "| 2/3 / 1/3 / 1/3 | 0.61 M | 5–7 min |" in text
+    assert "](../figs/positive_control.png)" in text
+    t = r["training"][1]
+    assert f"| `main` | 3 | {'yes' if r['stands'][1] else 'no'}, {r['evaluation'][1]['steps']}," in text
+    assert f"| {t['episodes']:,} ({t['episodes_stood']:,}) |" in text
+    first = png.read_bytes()
+    assert first[:8] == b"\x89PNG\r\n\x1a\n"
+    section = PS.positive_control_section(summary)
+    assert section.startswith("## Positive control") and "was not there" in section
+    PS.plot(s, curves, png)
+    assert png.read_bytes() == first  # byte-identical when redrawn
+
+
+def test_bad_reading_and_bad_keys_are_named(runs, tmp_path):
+    cfg_path = _write(tmp_path / "c.yaml", ONE_ENV)
+    proc = subprocess.run(_train_cmd(cfg_path, tmp_path / "x", reading="nope"), env=subprocess_env(),
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "'nope'" in proc.stderr and "allowed: main" in proc.stderr
+    bad = _write(tmp_path / "bad.yaml", {"positive_control": {"ppo": {"n_step": 8}}})
+    proc = subprocess.run(_train_cmd(bad, tmp_path / "x"), env=subprocess_env(), capture_output=True, text=True)
+    assert proc.returncode == 2 and "positive_control.ppo" in proc.stderr and "'n_step'" in proc.stderr
+    assert not (tmp_path / "x" / "run.json").exists()
+    cfg = C.resolve({"positive_control": {"readings": [{"name": "main", "set": {}},
+                                                       {"name": "fast", "set": {"env": {"u_max": -1.0}}}]}})
+    with pytest.raises(C.ConfigError, match=r"(?s)positive_control.readings\[fast\].*humanoid.env.u_max"):
+        S.check_readings(cfg)
+    cfg = C.resolve({"positive_control": {"readings": [{"name": "main", "set": {}}, {"name": "main", "set": {}}]}})
+    with pytest.raises(C.ConfigError, match="names must be unique"):
+        S.check_readings(cfg)
+    with pytest.raises(C.ConfigError, match="positive_control.gamma"):
+        C.resolve({"positive_control": {"gamma": 1.5}})
+    with pytest.raises(C.ConfigError, match="positive_control.seeds"):
+        C.resolve({"positive_control": {"seeds": 2}})
+    proc = subprocess.run(gsbfn_cmd() + ["positive-control", "aggregate", "--runs", str(tmp_path), "--out-summary",
+                                         str(tmp_path / "s.json"), "--out-curves", str(tmp_path / "c.npz")],
+                          env=subprocess_env(), capture_output=True, text=True)
+    assert proc.returncode == 2 and "no run.json" in proc.stderr
+
+
+def test_missing_extra_names_the_install_command(monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "torch" else real(name, *a))
+    with pytest.raises(S.ControlExtraMissing, match=r"torch.*pip install -e '\.\[control\]'"):
+        S.require_control_extra()
+
+
+def test_readings_and_discount():
+    cfg = C.resolve({"positive_control": {"readings": [
+        {"name": "main", "set": {}},
+        {"name": "per-second", "set": {"agent": {"gamma_per": "second"}}},
+        {"name": "ppo-default-gamma", "set": {}, "gamma": 0.99}]}})
+    assert S.discount(cfg, "main")[0] == 0.9
+    assert S.discount(cfg, "per-second")[0] == pytest.approx(0.9 ** 0.01)
+    assert S.discount(cfg, "ppo-default-gamma") == (0.99, "positive_control.readings[ppo-default-gamma].gamma")
+    spec = S.run_spec(cfg, "per-second", 4)
+    assert spec["seed"] == 4 and spec["humanoid"]["agent"] == {"gamma": 0.9, "gamma_per": "second"}
+    # a reading's runs depend on its own entry only, not on the seed count or the other readings
+    rc = S.run_config(cfg, "per-second")
+    assert [r["name"] for r in rc["positive_control"]["readings"]] == ["per-second"]
+    assert "seeds" not in rc["positive_control"]
+    assert S.run_spec(C.resolve(rc), "per-second", 4) == spec
+    # PPO's discount set as a number for every reading
+    cfg2 = C.resolve({"positive_control": {"gamma": 0.99}})
+    assert S.discount(cfg2, "main") == (0.99, "positive_control.gamma")
+
+
+def test_workflow_target_plans_one_job_per_seed_and_stays_out_of_rule_all(root, tmp_path):
+    cfg_path = _write(tmp_path / "c.yaml", ONE_ENV)
+    base = ["snakemake", "-s", str(root / "Snakefile"), "-d", str(tmp_path), "-n"]
+    conf = ["--configfile", str(cfg_path)]  # (last: it takes every argument after it)
+    proc = subprocess.run(base + ["positive_control"] + conf, env=subprocess_env(), capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = proc.stdout
+    assert out.count("rule positive_control_train:") == 3
+    for seed in (1, 2, 3):
+        assert f"results/positive_control/main/seed{seed}/run.json" in out
+    assert "rule positive_control_report:" in out and "rule train:" not in out
+    proc = subprocess.run(base + conf, env=subprocess_env(), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "rule train:" in proc.stdout and "positive_control" not in proc.stdout
