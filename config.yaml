@@ -154,13 +154,13 @@ humanoid_map:        # `snakemake -j2 humanoid_map`: readings of Sec. 4.2 screen
       - {name: noise-0-03, about: "exploration noise sigma 0.03", set: {agent: {noise: {sigma: 0.03}}}}
       - {name: noise-0-3, about: "exploration noise sigma 0.3", set: {agent: {noise: {sigma: 0.3}}}}
       - {name: noise-1, about: "exploration noise sigma 1.0, the maze's (100 trials: the networks grow by tens of units per trial)", set: {trials: 100, agent: {noise: {sigma: 1.0}}}}
-      - {name: noise-lowpass, about: "low-pass filtered noise (Doya 2000): rho 0.95 per step (tau 0.2 s), stationary sigma 0.3", set: {agent: {noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}}}
+      - {name: noise-lowpass, about: "low-pass filtered noise (Doya 2000): rho 0.95 per step (tau 0.2 s), stationary sigma 0.1 as the main runs' white noise", set: {agent: {noise: {model: lowpass, sigma: 0.1, correlation: 0.95}}}}
       - {name: u-max-per-second, about: "u_max = pi/36 rad per second (100 trials: the knees cannot open in 10 s)", set: {trials: 100, env: {u_max_per: second}}}
       - {name: a-min-on-b, about: "Eq. (10)'s a_min tested against the normalized b_i (200 trials: one unit per network)", set: {trials: 200, network: {allocation_test: b}}}
       - {name: pitch-m-small, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
       - {name: torque-6, about: "servo torque limits 6 N m instead of 3", set: {env: {torque_limit: [6.0, 6.0, 6.0]}}}
-      - {name: gl-s-failure-x100-lowpass, about: "gamma and lambda per second, the failure term x 100, low-pass noise (rho 0.95, sigma 0.3)", set: {agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}, env: {failure_weight: 100.0}}}
-      - {name: rate-gl-s-dmax-lowpass, about: "the running term a rate, gamma and lambda per second, delta_max 0.005, low-pass noise (rho 0.95, sigma 0.3)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.3, correlation: 0.95}}, network: {delta_max: 0.005}}}
+      - {name: gl-s-failure-x100-lowpass, about: "gamma and lambda per second, the failure term x 100, low-pass noise (rho 0.95, sigma 0.1)", set: {agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.1, correlation: 0.95}}, env: {failure_weight: 100.0}}}
+      - {name: rate-gl-s-dmax-lowpass, about: "the running term a rate, gamma and lambda per second, delta_max 0.005, low-pass noise (rho 0.95, sigma 0.1)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.1, correlation: 0.95}}, network: {delta_max: 0.005}}}
   protocol: []       # cells also run at the paper's protocol (20 seeds x both methods x humanoid.trials)
 
 claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over grids of two parameters each
