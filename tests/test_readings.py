@@ -113,3 +113,26 @@ def test_what_each_reading_makes_optimal():
     assert rate["sit_first_reward"] == pytest.approx(per_second["sit_first_reward"] * 0.01)
     assert r["sit"]["return"] == pytest.approx(b["sit"]["return"] * 0.01)
     assert np.isclose(rate["behaviours"]["stand"]["steps"], 1000)
+
+
+def test_behaviours_verdict_in_words():
+    from gsbfn.report import behaviours_table, behaviours_verdict
+
+    def table(sit, fall, stand, whole):
+        b = {k: {"discounted": v, "return": w, "steps": 25} for k, v, w in zip(BEHAVIOURS, (sit, fall, stand), whole)}
+        return {"behaviours": b, "best_discounted": max(b, key=lambda k: b[k]["discounted"]), "gamma_per_step": 0.9,
+                "sit_first_reward": -12.9}
+
+    faithful = table(-129.3, -133.6, -127.0, (-12933.0, -521.0, -1612.0))
+    assert behaviours_verdict(faithful) == (
+        "By the discounted return, standing up is first, 1.8% above sitting still. Over a whole trial (undiscounted), "
+        "falling at once (-521) earns more than standing up (-1,612): the behaviour the paper reports is worse than "
+        "the one it calls a failure.")
+    falls = table(-8000.0, -512.0, -1484.0, (-12933.0, -521.0, -1612.0))
+    assert behaviours_verdict(falls).startswith(
+        "By the discounted return, falling at once (-512) beats standing up (-1,484): a learner of this objective "
+        "has no reason to stand.")
+    stands = table(-80.0, -193.0, -14.8, (-129.0, -198.0, -16.1))
+    assert behaviours_verdict(stands) == "By the discounted return, standing up is first, 81.5% above sitting still."
+    row = behaviours_table([("x", "y", falls)])[-1]
+    assert row == "| x | y | 0.9 | -12,933 (-8,000) | -521 (-512), 25 | -1,612 (-1,484) | **fall** | fall | -12.9 |"

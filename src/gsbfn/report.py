@@ -408,15 +408,43 @@ def behaviours_table(rows: list[tuple[str, str, dict]]) -> list[str]:
     """The returns of sitting, falling at once and the scripted stand-up under each reading;
     rows: (name, what changes, the reading's behaviours.json)."""
     L = ["| reading | what changes | γ per step | sit: return (discounted) | fall at once: return (discounted), "
-         "steps | scripted stand-up: return (discounted) | first by the discounted return | r of the first step "
-         "of sitting |", "|---|---|---|---|---|---|---|---|"]
+         "steps | scripted stand-up: return (discounted) | first by the discounted return | first over a whole "
+         "trial | r of the first step of sitting |", "|---|---|---|---|---|---|---|---|---|"]
     for name, what, b in rows:
         d = b["behaviours"]
+        whole = max(d, key=lambda k: d[k]["return"])
         L.append(f"| {name} | {what} | {b['gamma_per_step']:.5g} | {_num(d['sit']['return'])} ({_num(d['sit']['discounted'])}) | "
                  f"{_num(d['fall']['return'])} ({_num(d['fall']['discounted'])}), {d['fall']['steps']} | "
                  f"{_num(d['stand']['return'])} ({_num(d['stand']['discounted'])}) | **{b['best_discounted']}** | "
-                 f"{b['sit_first_reward']:.3g} |")
+                 f"{whole} | {b['sit_first_reward']:.3g} |")
     return L
+
+
+BEHAVIOUR_NAMES = {"sit": "sitting still", "fall": "falling at once", "stand": "standing up"}
+
+
+def behaviours_verdict(b: dict) -> str:
+    """What a reading's behaviours.json says a return-maximizing learner should do, in words:
+    which behaviour the discounted return puts first (by how much, if standing), and whether
+    over a whole trial standing up earns less than falling or sitting."""
+    d = b["behaviours"]
+    disc = {k: d[k]["discounted"] for k in d}
+    whole = {k: d[k]["return"] for k in d}
+    best = b["best_discounted"]
+    if best != "stand":
+        out = (f"By the discounted return, {BEHAVIOUR_NAMES[best]} ({_num(disc[best])}) beats standing up "
+               f"({_num(disc['stand'])}): a learner of this objective has no reason to stand.")
+    else:
+        runner = max((k for k in disc if k != "stand"), key=disc.get)
+        margin = (disc["stand"] - disc[runner]) / abs(disc[runner])
+        out = f"By the discounted return, standing up is first, {margin:.1%} above {BEHAVIOUR_NAMES[runner]}."
+    best_whole = max(whole, key=whole.get)
+    if best_whole != "stand":
+        out += (f" Over a whole trial (undiscounted), {BEHAVIOUR_NAMES[best_whole]} ({_num(whole[best_whole])}) earns "
+                f"more than standing up ({_num(whole['stand'])})"
+                + (": the behaviour the paper reports is worse than the one it calls a failure." if best_whole == "fall"
+                   else "."))
+    return out
 
 
 BEHAVIOURS_TEXT = (
@@ -470,6 +498,7 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
     L += ["", "Success by each reading:", ""] + success_readings(m, have, runs)
     if behaviours is not None:
         L += ["", BEHAVIOURS_TEXT, ""] + behaviours_table([(reading, "—", behaviours)])
+        L += ["", behaviours_verdict(behaviours)]
     L += ["", "The stages of Fig. 10 in our training histories (first trial at which each appears):", "",
           "| method | i) falls backward | ii) stands up, falls forward | iii) stands and keeps balance |",
           "|---|---|---|---|"]
