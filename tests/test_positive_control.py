@@ -58,11 +58,11 @@ def _train_all(jobs):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Seed 1 twice with one env, seed 1 killed after a checkpoint and resumed; seed 2 twice and seed
-    3 once with two envs."""
+    """Seed 1 with one env, and again killed after a checkpoint and resumed; seed 2 twice and seed 3
+    once with two envs."""
     d = tmp_path_factory.mktemp("pc")
     one, two = _write(d / "one.yaml", ONE_ENV), _write(d / "two.yaml", TWO_ENVS)
-    _train_all([(one, d / "a", 1), (one, d / "b", 1), (two, d / "c", 2), (two, d / "e", 2), (two, d / "f", 3)])
+    _train_all([(one, d / "a", 1), (two, d / "c", 2), (two, d / "e", 2), (two, d / "f", 3)])
     # kill -9 once the first checkpoint is there, then the same command again
     proc = subprocess.Popen(_train_cmd(one, d / "k", 1), env=subprocess_env(), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
@@ -143,9 +143,8 @@ def test_saved_policy_is_the_evaluated_one(runs):
 
 
 def test_same_seed_same_files_other_seed_other_files(runs):
-    for name in COMPARED:
-        assert (runs / "a" / name).read_bytes() == (runs / "b" / name).read_bytes(), name  # one env
-        assert (runs / "c" / name).read_bytes() == (runs / "e" / name).read_bytes(), name  # two envs
+    for name in COMPARED:  # (one env: test_killed_run_resumes_to_the_same_files)
+        assert (runs / "c" / name).read_bytes() == (runs / "e" / name).read_bytes(), name
     assert (runs / "a" / "episodes.csv").read_bytes() != (runs / "c" / "episodes.csv").read_bytes()
     other = read_trials_csv(runs / "c" / "episodes.csv")
     assert json.loads((runs / "c" / "run.json").read_text())["spec"]["ppo"]["n_envs"] == 2
@@ -203,7 +202,7 @@ def test_aggregate_and_report(runs, tmp_path):
 
     e = success_interval(k, 2)
     assert f"| PPO, reading `main` (γ = 0.9) | 2 | {k}/2 [{e.low:.2f}, {e.high:.2f}] |" in text
-    assert "| A-GSBFN (main runs, 3000 trials) | 3 | 1/3 [" in text and "| 2/3 / 1/3 / 1/3 | 0.61 M | 5–7 min |" in text
+    assert "| A-GSBFN (main runs, 3000 trials) | 3 | 1/3 [" in text and "| 2/3, 1/3, 1/3 | 0.61 M | 5–7 min |" in text
     assert "](../figs/positive_control.png)" in text
     t = r["training"][1]
     assert f"| `main` | 3 | {'yes' if r['stands'][1] else 'no'}, {r['evaluation'][1]['steps']}," in text
@@ -286,3 +285,26 @@ def test_workflow_target_plans_one_job_per_seed_and_stays_out_of_rule_all(root, 
     proc = subprocess.run(base + conf, env=subprocess_env(), capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "rule train:" in proc.stdout and "positive_control" not in proc.stdout
+
+
+def test_snapshot_of_a_finished_run_is_the_run(runs, tmp_path):
+    """A snapshot (the interim report of runs under way) of a finished run's last checkpoint gives
+    its episodes and evaluation, marked interim, and leaves the run alone."""
+    cfg_path = _write(tmp_path / "c.yaml", ONE_ENV)
+    before = {n: (runs / "a" / n).read_bytes() for n in OUTPUTS}
+    proc = subprocess.run(gsbfn_cmd() + ["positive-control", "snapshot", "--reading", "main", "--seed", "1", "--run",
+                                         str(runs / "a"), "--out", str(tmp_path / "s"), "--config", str(cfg_path)],
+                          env=subprocess_env(), capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    for name in COMPARED:
+        assert (tmp_path / "s" / name).read_bytes() == before[name], name
+    run = json.loads((tmp_path / "s" / "run.json").read_text())
+    assert run["interim"] is True and run["env_steps"] == 1024
+    assert {n: (runs / "a" / n).read_bytes() for n in OUTPUTS} == before
+    PS.aggregate([tmp_path / "s"], tmp_path / "summary.json", tmp_path / "curves.npz")
+    text = PS.positive_control_section(tmp_path / "summary.json")
+    assert "**Interim: the runs are still training.**" in text and "`main` 1,024 of 1,024" in text
+    proc = subprocess.run(gsbfn_cmd() + ["positive-control", "snapshot", "--reading", "main", "--seed", "2", "--run",
+                                         str(runs / "a"), "--out", str(tmp_path / "t"), "--config", str(cfg_path)],
+                          env=subprocess_env(), capture_output=True, text=True)
+    assert proc.returncode == 2 and "no checkpoint.pkl of this run's specification" in proc.stderr

@@ -5,6 +5,7 @@
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
   gsbfn positive-control train --reading NAME --seed N --out DIR [--config FILE] [--env-steps N]
+  gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--config FILE]
   gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE]
 
@@ -126,6 +127,12 @@ def _add_positive_control(sub):
     t.add_argument("--env-steps", type=_pos_int("--env-steps"), default=None,
                    help="override positive_control.env_steps")
     t.add_argument("--quiet", action="store_true", help="no progress lines")
+    sn = pcs.add_parser("snapshot", help="a run under way as it stands at its checkpoint, written elsewhere")
+    sn.add_argument("--reading", required=True, help="a name in positive_control.readings")
+    sn.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
+    sn.add_argument("--run", required=True, type=Path, help="the run's directory (holding checkpoint.pkl)")
+    sn.add_argument("--out", required=True, type=Path, help="directory for the interim files (not the run's)")
+    sn.add_argument("--config", type=Path, default=None, help="the run's configuration")
     ag = pcs.add_parser("aggregate", help="collect the runs into a summary and curves")
     ag.add_argument("--runs", required=True, nargs="+", type=Path, help="run directories")
     ag.add_argument("--out-summary", required=True, type=Path)
@@ -157,6 +164,20 @@ def _positive_control(args) -> int:
         print(f"positive_control/{args.reading}/seed{args.seed}: stands={ev['success']} steps={ev['steps']} "
               f"max height={ev['max_height']:.3f} m stage={ev['stage']}; {run['env_steps']} env steps, "
               f"{run['episodes']} episodes, wall={run['wall_time_s']} s ({run['us_per_step']} us/step)")
+        return 0
+    if args.pc_command == "snapshot":
+        if args.out.resolve() == args.run.resolve():
+            raise UsageError(f"--out {args.out}: must not be the run's own directory")
+        cfg = C.load(args.config)
+        spec = PC.run_spec(cfg, args.reading, args.seed)
+        _writable_dir(args.out)
+        PC.require_control_extra()
+        from .positive_control.train import snapshot
+
+        try:
+            snapshot(spec, args.run, args.out)
+        except FileNotFoundError as exc:
+            raise UsageError(f"--run: {exc}") from None
         return 0
     from .positive_control import summary as S
 

@@ -17,7 +17,7 @@ EPISODE_COLUMNS = ("episode", "env_steps", "steps", "return", "success", "fell",
                    "final_pitch", "stage")
 STAGES = (1, 2, 3)
 CURVE_COLUMNS = ("env_steps", "steps", "return", "success", "max_height", "stage")
-STAGE_NAMES = {0: "none of i-iii", 1: "i (falls backward)", 2: "ii (rises, falls forward)", 3: "iii (stands)"}
+STAGE_NAMES = {0: "none of i–iii", 1: "i (falls backward)", 2: "ii (rises, falls forward)", 3: "iii (stands)"}
 
 
 def training_summary(rows: list[dict]) -> dict:
@@ -61,7 +61,7 @@ def aggregate(run_dirs: list[Path], out_summary: Path, out_curves: Path) -> dict
     for d in sorted((Path(d) for d in run_dirs), key=str):
         run = json.loads((d / "run.json").read_text())
         by_reading.setdefault(run["reading"], []).append((d, run))
-    summary: dict = {"readings": {}, "code_revisions": set(), "versions": {}}
+    summary: dict = {"readings": {}, "code_revisions": set(), "versions": {}, "interim": False}
     curves: dict = {}
     for name, runs in by_reading.items():
         runs.sort(key=lambda dr: dr[1]["seed"])
@@ -92,6 +92,7 @@ def aggregate(run_dirs: list[Path], out_summary: Path, out_curves: Path) -> dict
             "run_dirs": [str(d) for d, _ in runs],
         }
         for d, run in runs:
+            summary["interim"] |= bool(run.get("interim", False))
             summary["code_revisions"].add(run["code_revision"])
             for pkg in ("stable-baselines3", "torch"):
                 summary["versions"].setdefault(pkg, set()).add(run["versions"].get(pkg))
@@ -150,7 +151,7 @@ def _gsbfn_rows(gsbfn_summary: Path | None) -> tuple[list[str], str]:
             height = f"{float(np.max(curves[f'{method}_max_height'])):.3f}"
         else:
             stood = height = "—"
-        first = " / ".join(
+        first = ", ".join(
             f"{sum(t is not None for t in m['first_stage_trial'][str(st)])}/{n}" for st in STAGES) \
             if "first_stage_trial" in m else "—"
         steps = f"{_mean(m['total_steps']) / 1e6:.2f} M"
@@ -189,11 +190,17 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
          "sitting start stands at t_total, the test of the GSBFN runs' `greedy_rollout` criterion. A PPO that "
          "stands shows the task learnable as modelled (so GSBFN's failure there is the learner's); a PPO that "
          "does not leaves the task itself in doubt under that reading.", ""]
+    if s.get("interim"):
+        done = ", ".join(f"`{n}` {', '.join(f'{x:,}' for x in r['env_steps'])} of {r['env_steps_budget']:,}"
+                         for n, r in R.items())
+        L += [f"**Interim: the runs are still training.** These are their checkpoints (env steps per seed: {done}); "
+              "the trained policy is the policy at the checkpoint, evaluated without exploration. "
+              "`snakemake -j2 positive_control` resumes the runs and rewrites this.", ""]
     if figure:
         L += [f"![PPO on the humanoid: breast height in training and in the trained policy's episode]({figure})", ""]
     L += [f"{sub} Stand-up rate and what training reached", "",
           "| learner | runs | stands (trained policy) [95 % Wilson] | fraction of training episodes that stood | "
-          "highest breast height in training [m] | runs reaching stage i / ii / iii | env steps per run | "
+          "highest breast height in training [m] | runs reaching stage i, ii, iii | env steps per run | "
           "wall time per run |", "|---|---|---|---|---|---|---|---|"]
     for name, r in R.items():
         n, k = len(r["seeds"]), sum(r["stands"])
@@ -202,7 +209,7 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
         episodes = sum(t["episodes"] for t in tr)
         stood = sum(t["episodes_stood"] for t in tr) / episodes if episodes else float("nan")
         heights = [t["max_height"] for t in tr if t["max_height"] is not None]
-        reached = " / ".join(f"{sum(t['first_stage'][str(st)] is not None for t in tr)}/{n}" for st in STAGES)
+        reached = ", ".join(f"{sum(t['first_stage'][str(st)] is not None for t in tr)}/{n}" for st in STAGES)
         L.append(f"| PPO, reading `{name}` (γ = {r['gamma']:.6g}) | {n} | {k}/{n} [{e.low:.2f}, {e.high:.2f}] | "
                  f"{stood:.4f} | {max(heights):.3f} | {reached} | {_mean(r['env_steps']) / 1e6:.2f} M | "
                  f"{_fmt_s(r['wall_time_s'])} |" if heights else
@@ -238,11 +245,12 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
         p = r["ppo"]
         changes = json.dumps(r["set"], sort_keys=True) if r["set"] else "nothing (config.yaml's humanoid section)"
         L.append(f"- `{name}`: {r['about'] or '(no description)'}; changes {changes}; γ = {r['gamma']:.6g} per "
-                 f"control step ({r['gamma_from']}); Eq. (17) read as {_reward_reading(r['env'])}; budget "
-                 f"{r['env_steps_budget']:,} env steps per run (whole rollouts of {p['n_steps']}); machine: "
+                 f"control step, {r['gamma_from']}; Eq. (17) read as {_reward_reading(r['env'])}; budget "
+                 f"{r['env_steps_budget']:,} env steps per run (whole rollouts of {p['n_envs']} × {p['n_steps']}); machine: "
                  f"{'; '.join(r['machines'])}.")
     p = next(iter(R.values()))["ppo"]
-    L += ["", f"PPO: learning rate {p['learning_rate']:g}, n_steps {p['n_steps']}, batch {p['batch_size']}, "
+    L += ["", f"PPO: learning rate {p['learning_rate']:g}, {p['n_envs']} env copies × n_steps {p['n_steps']} per "
+          f"update, batch {p['batch_size']}, "
           f"{p['n_epochs']} epochs, GAE λ {p['gae_lambda']:g}, clip {p['clip_range']:g}, entropy {p['ent_coef']:g}, "
           f"value coefficient {p['vf_coef']:g}, gradient norm {p['max_grad_norm']:g}, log σ₀ {p['log_std_init']:g}, "
           f"networks {p['net_arch']} (tanh), observations normalized: {'yes' if p['normalize_observation'] else 'no'}, "
@@ -281,6 +289,7 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
             x = curves[f"{name}__seed{seed}__env_steps"]
             h = curves[f"{name}__seed{seed}__max_height"]
             if len(h):
+                row[0].plot(x / 1e6, h, ".", color=c, ms=1.0, alpha=0.15, rasterized=False)
                 row[0].plot(x / 1e6, moving_average(h, 50), color=c, lw=1.0, label=f"seed {seed}")
             y = curves[f"{name}__seed{seed}__eval_y"]
             stands = "stands" if r["stands"][i] else "does not stand"
@@ -294,11 +303,11 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
             ax.set_ylim(0.1, 0.4)
         row[0].set_xlabel("env steps [million]")
         row[0].set_ylabel("highest breast height [m]")
-        row[0].set_title(f"`{name}`: training episodes (mean of 50)", fontsize=9)
+        row[0].set_title(f"{name}: training episodes (dots; lines: mean of 50)", fontsize=9)
         row[1].set_xlim(0, env["t_total"])
         row[1].set_xlabel("t [s]")
         row[1].set_ylabel("breast height [m]")
-        row[1].set_title(f"`{name}`: trained policy, no exploration (stands in {k}/{n})", fontsize=9)
+        row[1].set_title(f"{name}: trained policy, no exploration (stands in {k}/{n})", fontsize=9)
         row[0].legend(fontsize=7, loc="lower right")
         row[1].legend(fontsize=7, loc="lower right")
     fig.tight_layout()

@@ -383,3 +383,40 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
     }
     atomic_write_json(out / "run.json", run)
     return run
+
+
+def snapshot(spec: dict, run_dir: Path, out: Path, progress=sys.stderr) -> dict:
+    """A run under way as it stands at its last checkpoint, written into another directory `out`
+    with the files of a finished run (run.json marked `interim`, so that it never passes for the
+    finished run): the episodes so far and an evaluation of the policy at the checkpoint. The run
+    itself is not touched."""
+    t0 = time.perf_counter()
+    deterministic_torch()
+    state = load_checkpoint(Path(run_dir), learning_key(spec), int(spec["env_steps"]))
+    if state is None:
+        raise FileNotFoundError(f"{run_dir}: no {CHECKPOINT} of this run's specification")
+    model, venv, tally, logs = build(spec)
+    deviation = restore(model, venv, tally, logs, state)
+    evaluation, traj = evaluate(model, venv, spec)
+    out = Path(out)
+    for name in OUTPUTS:
+        (out / name).unlink(missing_ok=True)
+    atomic_write_bytes(out / "episodes.csv", _csv_bytes(tally.rows))
+    atomic_write_json(out / "evaluation.json", evaluation)
+    atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
+    steps, learn_s = state["num_timesteps"], state["wall_s"]
+    run = {
+        "interim": True, "snapshot_of": str(run_dir),
+        "algorithm": spec["algorithm"], "reading": spec["reading"], "seed": spec["seed"], "spec": spec,
+        "env_steps": steps, "episodes": len(tally.rows), "evaluation": evaluation,
+        "training": training_summary(tally.rows), "versions": _versions(), "code_revision": git_revision(),
+        "machine": _machine(), "torch_threads": torch.get_num_threads(), "resumed_from_env_step": None,
+        "resume_state_deviation": deviation, "learn_time_s": round(learn_s, 3), "wall_time_s": round(learn_s, 3),
+        "us_per_step": round(1e6 * learn_s / max(1, steps), 3),
+        "wall_time_this_sitting_s": round(time.perf_counter() - t0, 3),
+    }
+    atomic_write_json(out / "run.json", run)
+    if progress is not None:
+        print(f"[positive_control/{spec['reading']}/seed{spec['seed']}] snapshot at env step {steps}: stands "
+              f"{evaluation['success']}, max height {evaluation['max_height']:.3f} m", file=progress, flush=True)
+    return run
