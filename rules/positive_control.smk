@@ -119,5 +119,8 @@ rule positive_control_report:
 
 
 rule positive_control:
+    # The aggregate is a target too: with the report and figure committed, a fresh clone (no
+    # results/) must still train rather than find nothing to do.
     input:
         rules.positive_control_report.output,
+        rules.positive_control_aggregate.output,

@@ -282,6 +282,13 @@ def test_workflow_target_plans_one_job_per_seed_and_stays_out_of_rule_all(root, 
     for seed in (1, 2, 3):
         assert f"results/positive_control/main/seed{seed}/run.json" in out
     assert "rule positive_control_report:" in out and "rule train:" not in out
+    # as in a fresh clone: the report and figure committed, no results/
+    for f in ("paper_report/positive_control.md", "figures/positive_control.png"):
+        (tmp_path / f).parent.mkdir(exist_ok=True)
+        (tmp_path / f).write_text("committed")
+    proc = subprocess.run(base + ["positive_control"] + conf, env=subprocess_env(), capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0 and proc.stdout.count("rule positive_control_train:") == 3, proc.stderr[-2000:]
     proc = subprocess.run(base + conf, env=subprocess_env(), capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "rule train:" in proc.stdout and "positive_control" not in proc.stdout
