@@ -12,9 +12,9 @@ except gconf.ConfigError as exc:
 PC = f"{RESULTS}/positive_control"
 PC_READINGS = pc_spec.reading_names(config)
 PC_SEEDS = list(range(config["first_seed"], config["first_seed"] + config["positive_control"]["seeds"]))
-# Seconds of one env step of a training job, measured with -j2 on the 2-core reference machine
-# (results/benchmarks/positive_control/*.tsv); the SLURM profile asks for 3x that, plus 10 min.
-PC_STEP_SECONDS = 0.002
+# Seconds of one env step of a training job: 4.1 ms measured over 20k steps on the 2-core machine
+# while other jobs held it (README, Positive control); the SLURM profile asks for 3x that, plus 10 min.
+PC_STEP_SECONDS = 0.005
 
 
 def get_pc_run_dirs():
