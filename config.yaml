@@ -138,7 +138,7 @@ sensitivity:         # `snakemake -j2 sensitivity`: each alternative reading ove
     - {name: pitch-m-small, task: humanoid, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
 
 humanoid_map:        # `snakemake -j2 humanoid_map`: readings of Sec. 4.2 screened on A-GSBFN (paper_report/humanoid_map.md)
-  seeds: 4
+  seeds: 3           # a screen: 3 seeds x 600 trials per cell (the paper's protocol for the cells in `protocol`)
   trials: 600
   methods: [a]
   cells:

@@ -132,7 +132,7 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      seeds: {description: Seeds per cell (first_seed onwards)., type: integer, minimum: 1, default: 4}
+      seeds: {description: Seeds per cell (first_seed onwards)., type: integer, minimum: 1, default: 3}
       trials: {description: "Trials per screening run (a cell's own `set: {trials: N}` overrides it).", type: integer, minimum: 1, default: 600}
       methods:
         description: Methods each cell is screened with (A-GSBFN by default; it does not eliminate, so it isolates the readings).
