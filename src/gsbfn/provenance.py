@@ -117,7 +117,8 @@ def describe(env: dict) -> str:
     versions, mach = env.get("versions"), env.get("machine")
     parts = []
     if versions:
-        parts.append(", ".join(f"{k} {versions[k]}" for k in ("python",) + PACKAGES if versions.get(k)))
+        parts.append(", ".join([f"Python {versions.get('python')}"]
+                               + [f"{k} {versions[k]}" for k in PACKAGES if versions.get(k)]))
     if mach:
         simd, nb = mach["numpy_simd"], mach["numba_target"]
         parts.append(f"CPU {mach['cpu']}, numpy's SIMD {' '.join(simd['active']) or 'baseline only'} "
