@@ -333,13 +333,9 @@ def measured_effect(cfg: dict, task: str, key: str | None, main: dict | None, va
                          for c in SUCCESS_CRITERIA if c != cur) + " (the main runs, read otherwise)"
     found = ledger_variants(cfg, task, key) if key.split(".")[0] not in ROOT_SECTIONS else []
     cells = ledger_map_cells(cfg, key) if task == "humanoid" else []
-    if cells:
-        found = [v for v in found if v["name"] not in cells]  # measured in the map instead
     if not found and not cells:
         return "not measured"
-    if not found:
-        return _map_link(cells)
-    measured = []
+    measured = [_map_link(cells)] if cells else []
     for v in found:
         path = variants.get(v["name"])
         if path is None or main is None:
@@ -348,7 +344,7 @@ def measured_effect(cfg: dict, task: str, key: str | None, main: dict | None, va
         m = json.loads(Path(path).read_text())["methods"]
         measured.append(f"`{v['name']}` ({v.get('about', '')}): success {_counts(m)} (main: {_counts(main['methods'])}); "
                         f"actor units {_units(m)} (main: {_units(main['methods'])})")
-    return "; ".join(measured + ([_map_link(cells)] if cells else []))
+    return "; ".join(measured)
 
 
 def ledger_map_cells(cfg: dict, key: str) -> list[str]:
