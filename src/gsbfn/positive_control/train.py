@@ -208,13 +208,15 @@ def restore(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog]
     vn = state["vecnormalize"]
     venv.obs_rms, venv.ret_rms = vn["obs_rms"], vn["ret_rms"]
     venv.returns, venv.old_obs, venv.old_reward = vn["returns"], vn["old_obs"], vn["old_reward"]
-    deviation = 0.0
-    for i, (log, under_way) in enumerate(zip(logs, state["episodes_under_way"], strict=True)):
-        obs = log.restore(under_way)
-        deviation = max(deviation, float(np.max(np.abs(obs - venv.old_obs[i]))))
+    replayed = np.array([log.restore(under_way) for log, under_way in zip(logs, state["episodes_under_way"],
+                                                                           strict=True)])
+    deviation = float(np.max(np.abs(replayed - venv.old_obs)))
     if deviation and len(logs) == 1:  # one env alone in the process replays bit-identically
         raise RestoreError(f"replaying the episode under way did not rebuild the env's state (observation off "
                            f"by {deviation:.3g}): delete {CHECKPOINT} to start the run over")
+    if deviation:  # the policy's next input is where the envs are now
+        venv.old_obs = replayed
+        model._last_obs = venv.normalize_obs(replayed)
     tally.rows, tally.env_steps = list(state["rows"]), state["env_steps"]
     torch.set_rng_state(state["rng"]["torch"])
     np.random.set_state(state["rng"]["numpy"])
