@@ -156,10 +156,7 @@ properties:
         - {name: faithful, about: "config.yaml's humanoid section as it is", set: {}}
         - {name: gamma-per-second, about: "gamma 0.9 per second of task time (0.99895 per step), as in the continuous-time actor-critic the paper builds on", set: {agent: {gamma_per: second}}}
         - {name: gl-per-second, about: "gamma and lambda per second (0.99895 and 0.99490 per step)", set: {agent: {gamma_per: second, lambda_per: second}}}
-        - {name: failure-x100, about: "the failure term x 100 (1/dt): a fall costs what lying at l_down until t_total would", set: {env: {failure_weight: 100.0}}}
-        - {name: gamma-s-failure-x100, about: "gamma per second and the failure term x 100", set: {agent: {gamma_per: second}, env: {failure_weight: 100.0}}}
         - {name: gl-s-failure-x100, about: "gamma and lambda per second and the failure term x 100", set: {agent: {gamma_per: second, lambda_per: second}, env: {failure_weight: 100.0}}}
-        - {name: rate, about: "the running term a rate per second (x dt), the failure term as printed", set: {env: {reward_scale: rate}}}
         - {name: rate-gamma-s, about: "the running term a rate, gamma per second", set: {env: {reward_scale: rate}, agent: {gamma_per: second}}}
         - {name: rate-gl-s-dmax, about: "the running term a rate, gamma and lambda per second, delta_max x dt = 0.005 (the threshold on the same scale as the rewards)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
         - {name: noise-0-03, about: "exploration noise sigma 0.03", set: {agent: {noise: {sigma: 0.03}}}}
@@ -170,7 +167,6 @@ properties:
         - {name: a-min-on-b, about: "Eq. (10)'s a_min tested against the normalized b_i (200 trials: one unit per network)", set: {trials: 200, network: {allocation_test: b}}}
         - {name: pitch-m-small, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
         - {name: torque-6, about: "servo torque limits 6 N m instead of 3", set: {env: {torque_limit: [6.0, 6.0, 6.0]}}}
-        - {name: gl-s-failure-x100-lowpass, about: "gamma and lambda per second, the failure term x 100, low-pass noise (rho 0.95, sigma 0.1)", set: {agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.1, correlation: 0.95}}, env: {failure_weight: 100.0}}}
         - {name: rate-gl-s-dmax-lowpass, about: "the running term a rate, gamma and lambda per second, delta_max 0.005, low-pass noise (rho 0.95, sigma 0.1)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.1, correlation: 0.95}}, network: {delta_max: 0.005}}}
       protocol:
         description: Cells run at the paper's protocol (the main seeds, both methods, humanoid.trials trials).
