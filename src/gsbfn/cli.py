@@ -7,7 +7,7 @@
   gsbfn positive-control train --reading NAME --seed N --out DIR [--config FILE] [--env-steps N]
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--config FILE]
   gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
-  gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE]
+  gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE] [--note TEXT]
 
 Bad arguments and bad configuration values end with a one-paragraph message and exit status 2;
 a numerical fault (NaN, a unit cap, a diverged simulation) with one naming trial, step and network, status 3.
@@ -144,6 +144,7 @@ def _add_positive_control(sub):
     rp.add_argument("--out-figure", required=True, type=Path)
     rp.add_argument("--gsbfn-summary", type=Path, default=None,
                     help="summary.json of the GSBFN humanoid runs, shown beside PPO's if it exists")
+    rp.add_argument("--note", default=None, help="a Markdown paragraph put first (e.g. runs still missing)")
 
 
 def _positive_control(args) -> int:
@@ -194,7 +195,8 @@ def _positive_control(args) -> int:
         for flag, path in (("--summary", args.summary), ("--curves", args.curves)):
             if not path.exists():
                 raise UsageError(f"{flag} {path}: no such file")
-        S.write_report(args.summary, args.curves, args.out_md, args.out_figure, gsbfn_summary=args.gsbfn_summary)
+        S.write_report(args.summary, args.curves, args.out_md, args.out_figure, gsbfn_summary=args.gsbfn_summary,
+                       note=args.note)
         return 0
     raise UsageError(f"unknown positive-control command {args.pc_command!r}")
 
