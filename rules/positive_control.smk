@@ -2,30 +2,6 @@
 # Stable-Baselines3's PPO on the GSBFN runs' own environment, one job per (reading, seed) of
 # config["positive_control"], then the aggregate and the report. Not part of `snakemake -j2`: it
 # needs the optional `control` extra (pip install -e '.[control]'), which the training jobs check.
-from gsbfn.positive_control import spec as pc_spec  # noqa: E402
-
-try:
-    pc_spec.check_readings(config)
-except gconf.ConfigError as exc:
-    raise WorkflowError(str(exc)) from None
-
-PC = f"{RESULTS}/positive_control"
-PC_READINGS = pc_spec.reading_names(config)
-PC_SEEDS = list(range(config["first_seed"], config["first_seed"] + config["positive_control"]["seeds"]))
-# Seconds of one env step of a training job: 4.1 ms measured over 20k steps on the 2-core machine
-# while other jobs held it (README, Positive control); the SLURM profile asks for 3x that, plus 10 min.
-PC_STEP_SECONDS = 0.005
-
-
-def get_pc_run_dirs():
-    return [f"{PC}/{r}/seed{s}" for r in PC_READINGS for s in PC_SEEDS]
-
-
-def get_pc_runtime(wildcards):
-    """Minutes a positive-control training job may run (SLURM `runtime`)."""
-    return int(10 + 3 * PC_STEP_SECONDS * config["positive_control"]["env_steps"] / 60)
-
-
 localrules:
     positive_control_config,
 
