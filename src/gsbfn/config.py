@@ -461,10 +461,12 @@ def humanoid_map_variants(cfg: dict) -> list[dict]:
 
 def humanoid_protocol_variants(cfg: dict) -> list[dict]:
     """The cells named in humanoid_map.protocol at the paper's protocol: the main runs' seeds,
-    both methods, the main humanoid section's trial count."""
+    both methods, the main humanoid section's trial count (a cell's own screening `trials` is
+    left out)."""
     cells = {c["name"]: c for c in cfg["humanoid_map"]["cells"]}
     return [{"name": HUMANOID_PROTOCOL_PREFIX + n, "task": "humanoid", "about": cells[n].get("about", ""),
-             "set": copy.deepcopy(cells[n]["set"]), "methods": ["a", "ae"], "seeds": seeds(cfg), "cell": n}
+             "set": {k: copy.deepcopy(v) for k, v in cells[n]["set"].items() if k != "trials"},
+             "methods": ["a", "ae"], "seeds": seeds(cfg), "cell": n}
             for n in cfg["humanoid_map"]["protocol"]]
 
 

@@ -152,6 +152,21 @@ def map_table(cells: list[dict]) -> list[str]:
     return L
 
 
+def map_summary(cells: list[dict]) -> str:
+    """The map in two sentences: how many runs stand, how many stood in some training trial, the
+    highest breast height reached and where, and which cells stood up at least once (stage iii)."""
+    rows = [(c["name"], m, o) for c in cells for m, o in c["outcomes"].items()]
+    runs = sum(o["runs"] for _, _, o in rows)
+    stood = sum(o["stood"] for _, _, o in rows)
+    any_trial = sum(o["stood_any_trial"] for _, _, o in rows)
+    name, method, best = max(rows, key=lambda r: r[2]["max_height_best"])
+    rising = sorted({n for n, _, o in rows if o["stages"][2]})
+    return (f"Over all {len(cells)} cells, {stood} of {runs} runs stand after training and {any_trial} stood "
+            f"in some training trial. The highest breast height, as a mean over a cell's runs of each run's best "
+            f"trial, is {best['max_height_best']:.3f} m ({name}, {method.upper()}-GSBFN); stage ii (rose, then fell "
+            f"forward) appears in {len(rising)} cells" + (f" ({', '.join(rising)})" if rising else "") + ".")
+
+
 def units_table(name: str, spread: dict) -> list[str]:
     L = [f"Where the actor's units lie after training ({name}; median over runs of each run's 5th / 50th / 95th "
          "percentile of the centres, per entry of s, Eq. 15):", "",
@@ -236,7 +251,7 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
           f"per trial (l_stand = {env['l_stand']} m upright, {main_b['behaviours']['sit']['max_height']:.3f} m "
           f"sitting, below l_down = {env['l_down']} m fallen). Stages as Fig. 10 (i falls backward, ii rises then "
           "falls forward, iii stands); cost: the runs' wall time, summed.", ""]
-    L += map_table(loaded)
+    L += ["", map_summary(loaded), ""] + map_table(loaded)
     L += ["", f"![the map]({fig_rel}/{Path(out_png).name})", ""]
     if unit_files:
         L += ["## Where the units go", ""]
