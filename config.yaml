@@ -157,7 +157,7 @@ humanoid_map:        # `snakemake -j2 humanoid_map`: readings of Sec. 4.2 screen
       - {name: pitch-m-small, about: "the pitch pair of M as (1.0, 0.3) instead of the joints' (2.0, 0.57)", set: {network: {shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}}
       - {name: torque-6, about: "servo torque limits 6 N m instead of 3", set: {env: {torque_limit: [6.0, 6.0, 6.0]}}}
       - {name: rate-gl-s-dmax-lowpass, about: "the running term a rate, gamma and lambda per second, delta_max 0.005, low-pass noise (rho 0.95, sigma 0.1)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.1, correlation: 0.95}}, network: {delta_max: 0.005}}}
-  protocol: []       # cells also run at the paper's protocol (20 seeds x both methods x humanoid.trials)
+  protocol: [pitch-m-small]   # cells also run at the paper's protocol (20 seeds x both methods x humanoid.trials): the sensitivity variant pitch-m-small
 
 claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over grids of two parameters each
   task: maze

@@ -113,14 +113,15 @@ def get_variant_run_dirs(variant):
 
 # The humanoid map (rules/humanoid_map.smk): its cells, and the readings run at the paper's protocol.
 HMAP = [v["name"] for v in gconf.humanoid_map_variants(config)]
-HPROT = [v["name"] for v in gconf.humanoid_protocol_variants(config)]
+HPROT_V = {v["name"]: v for v in gconf.humanoid_protocol_variants(config)}  # (a sensitivity variant where equal)
+HPROT = list(HPROT_V)
 
 
 def get_unit_sets():
     """The run sets whose units humanoid_map.md tables: the main humanoid runs, then each reading
     run at the paper's protocol (wildcard value -> label)."""
     out = {"main": "the main runs (config.yaml)"}
-    out.update({n: f"reading `{VARIANTS[n]['cell']}` at the paper's protocol" for n in HPROT})
+    out.update({n: f"reading `{HPROT_V[n]['cell']}` at the paper's protocol" for n in HPROT})
     return out
 
 

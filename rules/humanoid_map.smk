@@ -40,7 +40,7 @@ rule units:
     output:
         f"{RESULTS}/humanoid_map/units_{{which}}.json",
     wildcard_constraints:
-        which="main|hprot-[a-z0-9-]+",
+        which="|".join(["main"] + HPROT),
     params:
         gsbfn=GSBFN,
         runs=lambda w: get_unit_run_dirs(w.which),
@@ -70,8 +70,8 @@ rule humanoid_map_table:
         cells = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
                   "curves": variant_summary(n).replace("summary.json", "curves.npz"),
                   "behaviours": f"{SENS}/{n}/humanoid/behaviours.json"} for n in HMAP]
-        protocol = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
-                     "behaviours": f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{VARIANTS[n]['cell']}/humanoid/behaviours.json"}
+        protocol = [{**HPROT_V[n], "name": HPROT_V[n]["cell"], "summary": variant_summary(n),
+                     "behaviours": f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}/humanoid/behaviours.json"}
                     for n in HPROT]
         units = {get_unit_sets()[w]: f"{RESULTS}/humanoid_map/units_{w}.json" for w in get_unit_sets()}
         write_humanoid_map(config, cells, input.main, output.table, output.figure, units, protocol)

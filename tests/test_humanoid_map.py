@@ -79,3 +79,9 @@ def test_humanoid_map_config_errors_name_the_cell():
     assert prot["name"] == "hprot-y" and prot["methods"] == ["a", "ae"] and prot["seeds"] == list(range(1, 21))
     assert "trials" not in prot["set"]  # the paper's protocol: humanoid.trials
     assert C.variant_task_config(cfg, "hmap-y")["humanoid"]["agent"]["gamma_per"] == "second"
+    # A protocol reading equal to a humanoid sensitivity variant is that variant's runs.
+    pitch = {"network": {"shape": [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 1.0, 0.3]}}
+    cfg = C.resolve({"humanoid_map": {"cells": [{"name": "p", "set": {"trials": 5, **pitch}}], "protocol": ["p"]}})
+    (prot,) = C.humanoid_protocol_variants(cfg)
+    assert prot["name"] == "pitch-m-small" and prot["cell"] == "p" and prot["set"] == pitch
+    assert [v["name"] for v in C.all_variants(cfg)].count("pitch-m-small") == 1

@@ -464,15 +464,22 @@ def humanoid_protocol_variants(cfg: dict) -> list[dict]:
     both methods, the main humanoid section's trial count (a cell's own screening `trials` is
     left out)."""
     cells = {c["name"]: c for c in cfg["humanoid_map"]["cells"]}
-    return [{"name": HUMANOID_PROTOCOL_PREFIX + n, "task": "humanoid", "about": cells[n].get("about", ""),
-             "set": {k: copy.deepcopy(v) for k, v in cells[n]["set"].items() if k != "trials"},
-             "methods": ["a", "ae"], "seeds": seeds(cfg), "cell": n}
-            for n in cfg["humanoid_map"]["protocol"]]
+    out = []
+    for n in cfg["humanoid_map"]["protocol"]:
+        change = {k: copy.deepcopy(v) for k, v in cells[n]["set"].items() if k != "trials"}
+        # A humanoid sensitivity variant making the same change with both methods is the same runs.
+        same = [v for v in cfg["sensitivity"]["variants"] if v["task"] == "humanoid" and v["set"] == change
+                and {"a", "ae"} <= set(v.get("methods", METHODS))]
+        name = same[0]["name"] if same else HUMANOID_PROTOCOL_PREFIX + n
+        out.append({"name": name, "task": "humanoid", "about": cells[n].get("about", ""), "set": change,
+                    "methods": ["a", "ae"], "seeds": seeds(cfg), "cell": n})
+    return out
 
 
 def all_variants(cfg: dict) -> list[dict]:
-    return (list(cfg["sensitivity"]["variants"]) + map_variants(cfg) + humanoid_map_variants(cfg)
-            + humanoid_protocol_variants(cfg))
+    listed = list(cfg["sensitivity"]["variants"]) + map_variants(cfg) + humanoid_map_variants(cfg)
+    names = {v["name"] for v in listed}
+    return listed + [v for v in humanoid_protocol_variants(cfg) if v["name"] not in names]
 
 
 def variant(cfg: dict, name: str) -> dict:

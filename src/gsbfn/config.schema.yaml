@@ -169,11 +169,13 @@ properties:
         - {name: torque-6, about: "servo torque limits 6 N m instead of 3", set: {env: {torque_limit: [6.0, 6.0, 6.0]}}}
         - {name: rate-gl-s-dmax-lowpass, about: "the running term a rate, gamma and lambda per second, delta_max 0.005, low-pass noise (rho 0.95, sigma 0.1)", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second, noise: {model: lowpass, sigma: 0.1, correlation: 0.95}}, network: {delta_max: 0.005}}}
       protocol:
-        description: Cells run at the paper's protocol (the main seeds, both methods, humanoid.trials trials).
+        description: >
+          Cells run at the paper's protocol (the main seeds, both methods, humanoid.trials
+          trials); a cell equal to a humanoid sensitivity variant is that variant's runs.
         type: array
         items: {type: string}
         uniqueItems: true
-        default: []
+        default: [pitch-m-small]
   claim_map:
     description: >
       `snakemake -j2 claim_map`: AE-GSBFN over grids of two parameters each (the same seeds). The
