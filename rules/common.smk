@@ -117,16 +117,9 @@ HPROT_V = {v["name"]: v for v in gconf.humanoid_protocol_variants(config)}  # (a
 HPROT = list(HPROT_V)
 
 
-def get_unit_sets():
-    """The run sets whose units humanoid_map.md tables: the main humanoid runs, then each reading
-    run at the paper's protocol (wildcard value -> label)."""
-    out = {"main": "the main runs (config.yaml)"}
-    out.update({n: f"reading `{HPROT_V[n]['cell']}` at the paper's protocol" for n in HPROT})
-    return out
-
-
 def get_unit_run_dirs(which):
-    return get_run_dirs("humanoid") if which == "main" else get_variant_run_dirs(which)
+    """The runs of a humanoid map cell or of a reading at the paper's protocol (rule units)."""
+    return get_variant_run_dirs(which)
 
 
 # The humanoid's positive control (rules/positive_control.smk): its readings, seeds and runs.

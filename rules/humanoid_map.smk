@@ -1,8 +1,9 @@
 # `snakemake -j2 humanoid_map`: the humanoid under other readings of Sec. 4.2. Each cell of
 # config["humanoid_map"]["cells"] is a variant (trained by rules/sensitivity.smk's train_variant on
-# the map's own seeds and trial count); the cells of humanoid_map.protocol also run at the paper's
-# protocol. Every reading's behaviours (the returns of sitting, falling and the scripted stand-up)
-# are computed beside its runs.
+# the map's own seeds and trial count). `snakemake -j2 humanoid_protocol`: the cells of
+# humanoid_map.protocol at the paper's protocol, every humanoid claim re-tested there. Every
+# reading's behaviours (the returns of sitting, falling and the scripted stand-up) are computed
+# beside its runs.
 
 
 rule behaviours:
@@ -34,13 +35,13 @@ use rule behaviours as behaviours_main with:
 
 
 rule units:
-    # Where the actor's units lie and which trials allocated them (the main runs, or a reading's).
+    # Where the actor's units lie and which trials allocated them (a map cell's runs, or a protocol reading's).
     input:
         runs=lambda w: [f"{d}/run.json" for d in get_unit_run_dirs(w.which)],
     output:
         f"{RESULTS}/humanoid_map/units_{{which}}.json",
     wildcard_constraints:
-        which="|".join(["main"] + HPROT),
+        which="|".join(HMAP + HPROT),
     params:
         gsbfn=GSBFN,
         runs=lambda w: get_unit_run_dirs(w.which),
@@ -57,8 +58,7 @@ rule humanoid_map_table:
         main=f"{RESULTS}/humanoid/behaviours.json",
         summaries=[variant_summary(n) for n in HMAP],
         behaviours=[f"{SENS}/{n}/humanoid/behaviours.json" for n in HMAP],
-        units=[f"{RESULTS}/humanoid_map/units_{w}.json" for w in get_unit_sets()],
-        protocol=[variant_summary(n) for n in HPROT],
+        units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP],
     output:
         table=report(f"{REPORT}/humanoid_map.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
         figure=report(f"{FIGURES}/humanoid_map.png", caption="../report/humanoid_map.rst", category="Humanoid map"),
@@ -70,13 +70,38 @@ rule humanoid_map_table:
         cells = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
                   "curves": variant_summary(n).replace("summary.json", "curves.npz"),
                   "behaviours": f"{SENS}/{n}/humanoid/behaviours.json"} for n in HMAP]
-        protocol = [{**HPROT_V[n], "name": HPROT_V[n]["cell"], "summary": variant_summary(n),
-                     "behaviours": f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}/humanoid/behaviours.json"}
-                    for n in HPROT]
-        units = {get_unit_sets()[w]: f"{RESULTS}/humanoid_map/units_{w}.json" for w in get_unit_sets()}
-        write_humanoid_map(config, cells, input.main, output.table, output.figure, units, protocol)
+        units = {VARIANTS[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP}
+        write_humanoid_map(config, cells, input.main, output.table, output.figure, units)
 
 
 rule humanoid_map:
     input:
         rules.humanoid_map_table.output,
+
+
+def protocol_behaviours(n):
+    """A protocol reading's behaviours: those of its map cell (the same reading, other trials)."""
+    return f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}/humanoid/behaviours.json"
+
+
+rule humanoid_protocol_table:
+    input:
+        summaries=[variant_summary(n) for n in HPROT],
+        behaviours=[protocol_behaviours(n) for n in HPROT],
+        units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT],
+    output:
+        report(f"{REPORT}/humanoid_protocol.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
+    log:
+        f"{RESULTS}/logs/humanoid_map/protocol_table.log",
+    run:
+        from gsbfn.humanoid_map import write_humanoid_protocol
+
+        protocol = [{**HPROT_V[n], "name": HPROT_V[n]["cell"], "summary": variant_summary(n),
+                     "behaviours": protocol_behaviours(n)} for n in HPROT]
+        units = {HPROT_V[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT}
+        write_humanoid_protocol(config, protocol, output[0], units)
+
+
+rule humanoid_protocol:
+    input:
+        rules.humanoid_protocol_table.output,

@@ -245,8 +245,8 @@ def test_claim_map_table_from_summaries(small_run, tmp_path):
 
 def test_humanoid_map_target_on_the_small_config(root, small_run):
     """`snakemake humanoid_map`: each cell trained on the map's seeds and trials, its behaviours'
-    returns, the units of the main runs and of the protocol reading, and humanoid_map.md with
-    the numbers of those files."""
+    returns, where each cell's units go, and humanoid_map.md with the numbers of those files;
+    nothing of the protocol is trained."""
     proc = snakemake(root, small_run, "-j2", "humanoid_map", "--configfile", str(root / "configs" / "small.yaml"))
     assert proc.returncode == 0, proc.stderr[-3000:]
     res = small_run / "results-small"
@@ -254,9 +254,7 @@ def test_humanoid_map_target_on_the_small_config(root, small_run):
     assert sorted(p.name for p in cell.glob("a/seed*")) == ["seed1"] and not (cell / "ae").exists()
     run = json.loads((cell / "a" / "seed1" / "run.json").read_text())
     assert run["trials"] == 2 and run["config"]["humanoid"]["env"]["reward_scale"] == "rate"
-    prot = res / "sensitivity" / "hprot-rate-gamma-s" / "humanoid"
-    assert sorted(p.name for p in prot.glob("*/seed*")) == ["seed1", "seed1", "seed2", "seed2"]
-    assert json.loads((prot / "ae" / "seed2" / "run.json").read_text())["trials"] == 4
+    assert not (res / "sensitivity" / "hprot-rate-gamma-s").exists()
     beh = json.loads((cell / "behaviours.json").read_text())
     main = json.loads((res / "humanoid" / "behaviours.json").read_text())
     assert beh["best_discounted"] == "stand" and beh["gamma_per_step"] == pytest.approx(0.9 ** 0.01)
@@ -265,11 +263,30 @@ def test_humanoid_map_target_on_the_small_config(root, small_run):
     sit = beh["behaviours"]["sit"]
     assert f"| rate-gamma-s | the running term a rate, gamma per second | {beh['gamma_per_step']:.5g} | " \
            f"{sit['return']:.4g} ({sit['discounted']:.4g}) |" in md  # |sitting| < 1,000 under the rate reading
-    assert md.count("| faithful |") == 2 and md.count("| rate-gamma-s |") == 2  # behaviours and map rows
-    units = json.loads((res / "humanoid_map" / "units_main.json").read_text())
-    assert units["a"]["runs"] == 2 and units["a"]["trials"] == 8 and len(units["a"]["centre_percentiles"]) == 3
-    assert units["a"]["alloc"] == sum(units["a"]["stage_alloc"])
-    assert "## Where the units go" in md and "## Re-tested at the paper's protocol" in md
-    assert "### Reading `rate-gamma-s`: the running term a rate, gamma per second" in md
+    # a row per cell in the behaviours table and in the map, two per cell in the units tables
+    assert md.count("| faithful |") == 4 and md.count("| faithful | A-GSBFN |") == 2
+    assert md.count("| rate-gamma-s |") == 4 and md.count("| rate-gamma-s | A-GSBFN |") == 2
+    units = json.loads((res / "humanoid_map" / "units_hmap-faithful.json").read_text())
+    assert units["a"]["runs"] == 1 and units["a"]["trials"] == 2 and len(units["a"]["centre_percentiles"]) == 3
+    assert units["a"]["alloc"] == sum(units["a"]["stage_alloc"]) and list(units) == ["a"]
+    assert f"| faithful | A-GSBFN | 2 | {units['a']['alloc']} | " in md
+    assert "## Where the units go" in md and "[humanoid_protocol.md](humanoid_protocol.md)" in md
     assert "](../figures-small/humanoid_map.png)" in md
     assert (small_run / "figures-small" / "humanoid_map.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_humanoid_protocol_target_on_the_small_config(root, small_run):
+    """`snakemake humanoid_protocol`: the protocol reading on the main seeds with both methods and
+    humanoid.trials, its claims re-tested and its units tabled in humanoid_protocol.md."""
+    proc = snakemake(root, small_run, "-j2", "humanoid_protocol", "--configfile", str(root / "configs" / "small.yaml"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    res = small_run / "results-small"
+    prot = res / "sensitivity" / "hprot-rate-gamma-s" / "humanoid"
+    assert sorted(p.name for p in prot.glob("*/seed*")) == ["seed1", "seed1", "seed2", "seed2"]
+    assert json.loads((prot / "ae" / "seed2" / "run.json").read_text())["trials"] == 4
+    units = json.loads((res / "humanoid_map" / "units_hprot-rate-gamma-s.json").read_text())
+    assert sorted(units) == ["a", "ae"] and units["ae"]["runs"] == 2 and units["ae"]["trials"] == 8
+    md = (small_run / "paper_report-small" / "humanoid_protocol.md").read_text()
+    assert "## Reading `rate-gamma-s`: the running term a rate, gamma per second" in md
+    assert f"| rate-gamma-s | AE-GSBFN | 8 | {units['ae']['alloc']} | " in md
+    assert "[humanoid_map.md](humanoid_map.md)" in md

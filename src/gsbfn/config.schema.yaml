@@ -127,7 +127,8 @@ properties:
       sensitivity.variants[].set; paper_report/humanoid_map.md tables each cell's outcome beside the
       returns that cell's reading gives sitting still, falling at once and the scripted stand-up.
       The cells named in `protocol` are also run at the paper's protocol (the main runs' seeds,
-      both methods, humanoid.trials trials) and their claims re-tested.
+      both methods, humanoid.trials trials) and their claims re-tested by `snakemake -j2
+      humanoid_protocol` (paper_report/humanoid_protocol.md).
     type: object
     additionalProperties: false
     default: {}

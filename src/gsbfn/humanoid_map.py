@@ -1,6 +1,6 @@
 """The humanoid's map of readings (`snakemake -j2 humanoid_map`): what each reading of Sec. 4.2
-makes optimal, what A-/AE-GSBFN learn under it, where their units go, and the claims re-tested at
-the paper's protocol under the readings chosen for it.
+makes optimal, what A-/AE-GSBFN learn under it and where their units go; and the claims re-tested at
+the paper's protocol under the readings chosen for it (`snakemake -j2 humanoid_protocol`).
 
 Inputs are results files only (summaries, curves, behaviours, run directories), never a live run.
 """
@@ -167,27 +167,30 @@ def map_summary(cells: list[dict]) -> str:
             f"forward) appears in {len(rising)} cells" + (f" ({', '.join(rising)})" if rising else "") + ".")
 
 
-def units_table(name: str, spread: dict) -> list[str]:
-    L = [f"Where the actor's units lie after training ({name}; median over runs of each run's 5th / 50th / 95th "
+def units_tables(sets: list[tuple[str, dict]]) -> list[str]:
+    """Two tables, a row per (run set, method): where the actor's units lie after training, and
+    which trials (by Fig. 10 stage) allocated them. sets: (label, unit_spread(...))."""
+    L = ["Where the actor's units lie after training (median over runs of each run's 5th / 50th / 95th "
          "percentile of the centres, per entry of s, Eq. 15):", "",
-         "| method | " + " | ".join(STATE_NAMES) + " |", "|---|" + "---|" * len(STATE_NAMES)]
-    for method, m in spread.items():
-        p = np.array(m["centre_percentiles"])
-        if p.size == 0:
-            L.append(f"| {method.upper()}-GSBFN | " + " | ".join("no units" for _ in STATE_NAMES) + " |")
-            continue
-        L.append(f"| {method.upper()}-GSBFN | " + " | ".join(f"{p[0, j]:.2f} / {p[1, j]:.2f} / {p[2, j]:.2f}"
-                                                          for j in range(p.shape[1])) + " |")
-    L += ["", "Allocations by the stage of the trial they happened in (all runs together):", "",
-          "| method | trials | actor units allocated | per trial | stage 0 (none): trials, units per trial | "
-          "stage i | stage ii | stage iii |", "|---|---|---|---|---|---|---|---|"]
-    for method, m in spread.items():
-        cells = []
-        for st in range(4):
-            t, a = m["stage_trials"][st], m["stage_alloc"][st]
-            cells.append(f"{t}, {a / t:.2f}" if t else "0, —")
-        L.append(f"| {method.upper()}-GSBFN | {m['trials']} | {m['alloc']} | {m['alloc'] / max(1, m['trials']):.2f} | "
-                 + " | ".join(cells) + " |")
+         "| runs | method | " + " | ".join(STATE_NAMES) + " |", "|---|---|" + "---|" * len(STATE_NAMES)]
+    for name, spread in sets:
+        for method, m in spread.items():
+            p = np.array(m["centre_percentiles"])
+            cells = (["no units"] * len(STATE_NAMES) if p.size == 0 else
+                     [f"{p[0, j]:.2f} / {p[1, j]:.2f} / {p[2, j]:.2f}" for j in range(p.shape[1])])
+            L.append(f"| {name} | {method.upper()}-GSBFN | " + " | ".join(cells) + " |")
+    L += ["", "Allocations by the stage of the trial they happened in (all runs of a set together; stage 0: "
+          "neither fell nor stood, i falls backward, ii rises then falls forward, iii stands):", "",
+          "| runs | method | trials | actor units allocated | per trial | stage 0: trials, units per trial | "
+          "stage i | stage ii | stage iii |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, spread in sets:
+        for method, m in spread.items():
+            cells = []
+            for st in range(4):
+                t, a = m["stage_trials"][st], m["stage_alloc"][st]
+                cells.append(f"{t}, {a / t:.2f}" if t else "0, —")
+            L.append(f"| {name} | {method.upper()}-GSBFN | {m['trials']} | {m['alloc']} | "
+                     f"{m['alloc'] / max(1, m['trials']):.2f} | " + " | ".join(cells) + " |")
     return L
 
 
@@ -220,11 +223,11 @@ def plot_map(cells: list[dict], l_stand: float, out_png: Path):
 
 
 def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_md: Path, out_png: Path,
-                       unit_files: dict | None = None, protocol: list[dict] | None = None):
+                       unit_files: dict | None = None):
     """paper_report/humanoid_map.md and its figure.
 
     cells: per map cell {name, about, set, summary, curves, behaviours} (paths); unit_files:
-    label -> units.json; protocol: per protocol reading {name, about, set, summary, behaviours}."""
+    cell name -> its runs' units.json."""
     hm, env = cfg["humanoid_map"], cfg["humanoid"]["env"]
     loaded = []
     for c in cells:
@@ -240,9 +243,12 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
          f"Each cell is one reading of the paper, screened with {', '.join(m.upper() + '-GSBFN' for m in hm['methods'])} "
          f"on {hm['seeds']} seeds × {hm['trials']} trials (the cell's `set` over config.yaml's humanoid section: "
          f"`humanoid_map.cells`). All cells together: {len(loaded)} cells, {steps:,} control steps, "
-         f"{cost / 3600:.1f} core-hours.", "",
-         "## What each reading makes optimal", "",
-         BEHAVIOURS_TEXT, ""]
+         f"{cost / 3600:.1f} core-hours.", ""]
+    if hm["protocol"]:
+        L += [f"The cells {', '.join(f'`{n}`' for n in hm['protocol'])} (`humanoid_map.protocol`) are also run at "
+              "the paper's protocol, where every humanoid claim is re-tested: "
+              "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`).", ""]
+    L += ["## What each reading makes optimal", "", BEHAVIOURS_TEXT, ""]
     main_b = json.loads(Path(main_behaviours).read_text())
     L += behaviours_table([("main (config.yaml)", "—", main_b)]
                           + [(c["name"], c["what"], c["behaviours"]) for c in loaded])
@@ -255,15 +261,26 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
     L += ["", f"![the map]({fig_rel}/{Path(out_png).name})", ""]
     if unit_files:
         L += ["## Where the units go", ""]
-        for label, path in unit_files.items():
-            L += units_table(label, json.loads(Path(path).read_text())) + [""]
-    if protocol:
-        L += ["## Re-tested at the paper's protocol", "", VERDICT_RULE, ""]
-        for p in protocol:
-            s = json.loads(Path(p["summary"]).read_text())
-            sec = humanoid_section(cfg, s, fig_rel, title=f"Reading `{p['name']}`: {p.get('about') or _fmt_set(p['set'])}",
-                                   level=3, figures=False, behaviours=json.loads(Path(p["behaviours"]).read_text()),
-                                   reading=p["name"])
-            L += sec
+        L += units_tables([(n, json.loads(Path(p).read_text())) for n, p in unit_files.items()]) + [""]
     atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
     plot_map(loaded, float(env["l_stand"]), out_png)
+
+
+def write_humanoid_protocol(cfg: dict, protocol: list[dict], out_md: Path, unit_files: dict | None = None):
+    """paper_report/humanoid_protocol.md: every humanoid claim re-tested, with the report's verdict
+    rule, under each reading of humanoid_map.protocol run at the paper's protocol.
+
+    protocol: per reading {name, about, set, summary, behaviours}; unit_files: reading -> units.json."""
+    L = ["# The humanoid's claims re-tested under other readings of Sec. 4.2", "",
+         "Generated by `snakemake -j2 humanoid_protocol` from the runs it trained; do not edit by hand. "
+         "The readings are cells of [humanoid_map.md](humanoid_map.md) (`humanoid_map.protocol`), each run "
+         "on the main seeds with both methods and `humanoid.trials` trials.", "", VERDICT_RULE, ""]
+    for p in protocol:
+        s = json.loads(Path(p["summary"]).read_text())
+        L += humanoid_section(cfg, s, ".", title=f"Reading `{p['name']}`: {p.get('about') or _fmt_set(p['set'])}",
+                              level=2, figures=False, behaviours=json.loads(Path(p["behaviours"]).read_text()),
+                              reading=p["name"])
+    if unit_files:
+        L += ["## Where the units go", ""]
+        L += units_tables([(n, json.loads(Path(f).read_text())) for n, f in unit_files.items()]) + [""]
+    atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())

@@ -590,8 +590,9 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
           "parameters AE-GSBFN could beat A-GSBFN: [claim_map.md](claim_map.md) (`snakemake -j2 claim_map`). "
           "The humanoid under other readings of Sec. 4.2 (the unit of γ, the reward's time unit, the failure term's "
           "weight, the noise, u_max's unit, the allocation test, M's pitch pair, the torque limits), what each "
-          "reading makes optimal, where the units go, and the claims re-tested at the paper's protocol: "
-          "[humanoid_map.md](humanoid_map.md) (`snakemake -j2 humanoid_map`); a deep-RL agent (PPO) on the same "
+          "reading makes optimal and where the units go: [humanoid_map.md](humanoid_map.md) (`snakemake -j2 "
+          "humanoid_map`); the claims re-tested at the paper's protocol under the map's chosen readings: "
+          "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`); a deep-RL agent (PPO) on the same "
           "environment, the positive control: [positive_control.md](positive_control.md) "
           "(`snakemake -j2 positive_control`).", ""]
     L += ledger_section(cfg, sums, sums, variants)
