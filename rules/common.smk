@@ -122,6 +122,11 @@ def get_unit_run_dirs(which):
     return get_variant_run_dirs(which)
 
 
+def protocol_behaviours(n):
+    """A protocol reading's behaviours: those of its map cell (the same reading, other trials)."""
+    return f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}/humanoid/behaviours.json"
+
+
 # The humanoid's positive control (rules/positive_control.smk): its readings, seeds and runs.
 from gsbfn.positive_control import spec as pc_spec  # noqa: E402
 

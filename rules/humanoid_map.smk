@@ -79,11 +79,6 @@ rule humanoid_map:
         rules.humanoid_map_table.output,
 
 
-def protocol_behaviours(n):
-    """A protocol reading's behaviours: those of its map cell (the same reading, other trials)."""
-    return f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}/humanoid/behaviours.json"
-
-
 rule humanoid_protocol_table:
     input:
         summaries=[variant_summary(n) for n in HPROT],
