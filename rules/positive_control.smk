@@ -85,13 +85,15 @@ rule positive_control_report:
     params:
         gsbfn=GSBFN,
         gsbfn_summary=f"{RESULTS}/humanoid/summary.json",
+        note=pc_spec.map_protocol_note(config) or "",  # which protocol readings of the map PPO covers
     log:
         f"{RESULTS}/logs/positive_control/report.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
         "{params.gsbfn} positive-control report --summary {input.summary} --curves {input.curves}"
-        " --gsbfn-summary {params.gsbfn_summary} --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
+        " --gsbfn-summary {params.gsbfn_summary} --note {params.note:q} --out-md {output.table}"
+        " --out-figure {output.figure} > {log} 2>&1"
 
 
 rule positive_control:

@@ -85,3 +85,20 @@ def test_humanoid_map_config_errors_name_the_cell():
     (prot,) = C.humanoid_protocol_variants(cfg)
     assert prot["name"] == "pitch-m-small" and prot["cell"] == "p" and prot["set"] == pitch
     assert [v["name"] for v in C.all_variants(cfg)].count("pitch-m-small") == 1
+
+
+def test_the_positive_control_covers_a_protocol_reading_that_changes_only_the_learner():
+    """A protocol reading that changes only GSBFN's networks (M's pitch pair) has PPO's main runs as
+    its control; one that changes the reward's scale has none unless a PPO reading matches it."""
+    from gsbfn.positive_control.spec import map_protocol_note
+
+    pitch = {"network": {"shape": [2.0, 0.57] * 3 + [1.0, 0.3]}}
+    rate = {"env": {"reward_scale": "rate"}, "agent": {"gamma_per": "second"}}
+    cells = [{"name": "p", "set": pitch}, {"name": "r", "set": rate}]
+    note = map_protocol_note(C.resolve({"humanoid_map": {"cells": cells, "protocol": ["p", "r"]}}))
+    assert "`p` changes only the GSBFN learner (the env and γ per control step are those of reading `main`)" in note
+    assert "`r` changes the env or the discount, and no reading of `positive_control.readings` matches it" in note
+    covered = C.resolve({"humanoid_map": {"cells": cells, "protocol": ["r"]},
+                         "positive_control": {"readings": [{"name": "main", "set": {}}, {"name": "rs", "set": rate}]}})
+    assert "`r` changes only the GSBFN learner" in map_protocol_note(covered) and "reading `rs`" in map_protocol_note(covered)
+    assert map_protocol_note(C.resolve({"humanoid_map": {"cells": cells, "protocol": []}})) is None

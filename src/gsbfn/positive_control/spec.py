@@ -72,6 +72,29 @@ def discount(cfg: dict, name: str) -> tuple[float, str]:
     return float(setting), where
 
 
+def map_protocol_note(cfg: dict) -> str | None:
+    """Which of the humanoid map's protocol readings (humanoid_map.protocol) PPO has a control for:
+    a reading that leaves the env and the discount per control step as a PPO reading has them
+    changes only the GSBFN learner (e.g. its networks' M), so that reading's PPO runs are its
+    control; any other reading is named as not covered."""
+    if not cfg["humanoid_map"]["protocol"]:
+        return None
+    ours = {n: reading_task_config(cfg, n) for n in reading_names(cfg)}
+    parts = []
+    for cell in cfg["humanoid_map"]["protocol"]:
+        tc = C.variant_task_config(cfg, C.HUMANOID_MAP_PREFIX + cell)["humanoid"]
+        same = [n for n, t in ours.items()
+                if t["env"] == tc["env"] and C.step_discount(t) == C.step_discount(tc)]
+        if same:
+            parts.append(f"`{cell}` changes only the GSBFN learner (the env and γ per control step are those of "
+                         f"reading `{same[0]}`), so PPO's `{same[0]}` runs are its control")
+        else:
+            parts.append(f"`{cell}` changes the env or the discount, and no reading of `positive_control.readings` "
+                         "matches it: not covered")
+    return ("The humanoid map's readings run at the paper's protocol (`humanoid_map.protocol`, "
+            "[humanoid_protocol.md](humanoid_protocol.md)): " + "; ".join(parts) + ".")
+
+
 # Keys of a run's specification that do not change what is learned: a checkpoint made under
 # other values is resumed (env_steps too, so that a finished run can be extended).
 NOT_LEARNING = ("env_steps", "checkpoint_every", "about")
