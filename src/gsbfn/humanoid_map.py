@@ -245,8 +245,9 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
          f"`humanoid_map.cells`). All cells together: {len(loaded)} cells, {steps:,} control steps, "
          f"{cost / 3600:.1f} core-hours.", ""]
     if hm["protocol"]:
-        L += [f"The cells {', '.join(f'`{n}`' for n in hm['protocol'])} (`humanoid_map.protocol`) are also run at "
-              "the paper's protocol, where every humanoid claim is re-tested: "
+        many = len(hm["protocol"]) > 1
+        L += [f"The cell{'s' if many else ''} {', '.join(f'`{n}`' for n in hm['protocol'])} (`humanoid_map.protocol`) "
+              f"{'are' if many else 'is'} also run at the paper's protocol, where every humanoid claim is re-tested: "
               "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`).", ""]
     L += ["## What each reading makes optimal", "", BEHAVIOURS_TEXT, ""]
     main_b = json.loads(Path(main_behaviours).read_text())
