@@ -117,11 +117,6 @@ HPROT_V = {v["name"]: v for v in gconf.humanoid_protocol_variants(config)}  # (a
 HPROT = list(HPROT_V)
 
 
-def get_unit_run_dirs(which):
-    """The runs of a humanoid map cell or of a reading at the paper's protocol (rule units)."""
-    return get_variant_run_dirs(which)
-
-
 def protocol_behaviours(n):
     """A protocol reading's behaviours: those of its map cell (the same reading, other trials)."""
     return f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}/humanoid/behaviours.json"

@@ -37,14 +37,14 @@ use rule behaviours as behaviours_main with:
 rule units:
     # Where the actor's units lie and which trials allocated them (a map cell's runs, or a protocol reading's).
     input:
-        runs=lambda w: [f"{d}/run.json" for d in get_unit_run_dirs(w.which)],
+        runs=lambda w: [f"{d}/run.json" for d in get_variant_run_dirs(w.which)],
     output:
         f"{RESULTS}/humanoid_map/units_{{which}}.json",
     wildcard_constraints:
         which="|".join(HMAP + HPROT),
     params:
         gsbfn=GSBFN,
-        runs=lambda w: get_unit_run_dirs(w.which),
+        runs=lambda w: get_variant_run_dirs(w.which),
     log:
         f"{RESULTS}/logs/humanoid_map/units_{{which}}.log",
     conda:

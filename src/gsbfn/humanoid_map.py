@@ -154,7 +154,7 @@ def map_table(cells: list[dict]) -> list[str]:
 
 def map_summary(cells: list[dict]) -> str:
     """The map in two sentences: how many runs stand, how many stood in some training trial, the
-    highest breast height reached and where, and which cells stood up at least once (stage iii)."""
+    highest breast height reached and where, and which cells reached stage ii (rose, then fell forward)."""
     rows = [(c["name"], m, o) for c in cells for m, o in c["outcomes"].items()]
     runs = sum(o["runs"] for _, _, o in rows)
     stood = sum(o["stood"] for _, _, o in rows)
@@ -192,6 +192,14 @@ def units_tables(sets: list[tuple[str, dict]]) -> list[str]:
             L.append(f"| {name} | {method.upper()}-GSBFN | {m['trials']} | {m['alloc']} | "
                      f"{m['alloc'] / max(1, m['trials']):.2f} | " + " | ".join(cells) + " |")
     return L
+
+
+def units_section(unit_files: dict | None) -> list[str]:
+    """'Where the units go' from units.json files (run-set label -> path); nothing without any."""
+    if not unit_files:
+        return []
+    sets = [(name, json.loads(Path(path).read_text())) for name, path in unit_files.items()]
+    return ["## Where the units go", ""] + units_tables(sets) + [""]
 
 
 def plot_map(cells: list[dict], l_stand: float, out_png: Path):
@@ -260,9 +268,7 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
           "falls forward, iii stands); cost: the runs' wall time, summed.", ""]
     L += ["", map_summary(loaded), ""] + map_table(loaded)
     L += ["", f"![the map]({fig_rel}/{Path(out_png).name})", ""]
-    if unit_files:
-        L += ["## Where the units go", ""]
-        L += units_tables([(n, json.loads(Path(p).read_text())) for n, p in unit_files.items()]) + [""]
+    L += units_section(unit_files)
     atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
     plot_map(loaded, float(env["l_stand"]), out_png)
 
@@ -281,7 +287,5 @@ def write_humanoid_protocol(cfg: dict, protocol: list[dict], out_md: Path, unit_
         L += humanoid_section(cfg, s, ".", title=f"Reading `{p['name']}`: {p.get('about') or _fmt_set(p['set'])}",
                               level=2, figures=False, behaviours=json.loads(Path(p["behaviours"]).read_text()),
                               reading=p["name"])
-    if unit_files:
-        L += ["## Where the units go", ""]
-        L += units_tables([(n, json.loads(Path(f).read_text())) for n, f in unit_files.items()]) + [""]
+    L += units_section(unit_files)
     atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
