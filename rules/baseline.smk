@@ -1,7 +1,8 @@
-# The fixed-grid baseline (method "grid", src/gsbfn/baseline.py): the maze trained with units on a
-# covering grid, on the main runs' seeds by the main `train` rule (results/maze/grid/seed{N}),
-# aggregated apart from the main runs, and set beside A-GSBFN and AE-GSBFN, with the count an 8-D
-# grid of the same resolution would need for the humanoid. Part of `snakemake -j2`.
+# The fixed-grid baseline (method "grid": src/gsbfn/learner/grid.py, the report's part in
+# src/gsbfn/pipeline/baseline.py): the maze trained with units on a covering grid, on the main
+# runs' seeds by the main `train` rule (results/maze/grid/seed{N}), aggregated apart from the
+# main runs, and set beside A-GSBFN and AE-GSBFN, with the count an 8-D grid of the same
+# resolution would need for the humanoid. Part of `snakemake -j2`.
 localrules:
     report_config,
 
@@ -46,7 +47,7 @@ rule baseline_table:
     log:
         f"{RESULTS}/logs/baseline_table.log",
     run:
-        from gsbfn.baseline import write_baseline
+        from gsbfn.pipeline.baseline import write_baseline
 
         write_baseline(gconf.load_many(input.configs), input.main, input.grid, output.table, output.figure)
 

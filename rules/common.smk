@@ -5,7 +5,7 @@ from pathlib import Path
 
 SRC = str(Path(workflow.basedir) / "src")
 sys.path.insert(0, SRC)
-from gsbfn import config as gconf  # noqa: E402
+from gsbfn.core import config as gconf  # noqa: E402
 
 # Validate against src/gsbfn/config.schema.yaml and fill every default (stops on a bad value).
 try:
@@ -123,7 +123,7 @@ def protocol_behaviours(n):
 
 
 # The humanoid's positive control (rules/positive_control.smk): its readings, seeds and runs.
-from gsbfn.positive_control import spec as pc_spec  # noqa: E402
+from gsbfn.pipeline.positive_control import spec as pc_spec  # noqa: E402
 
 try:
     pc_spec.check_readings(config)

@@ -65,7 +65,7 @@ rule humanoid_map_table:
     log:
         f"{RESULTS}/logs/humanoid_map/table.log",
     run:
-        from gsbfn.humanoid_map import write_humanoid_map
+        from gsbfn.pipeline.humanoid_map import write_humanoid_map
 
         cells = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
                   "curves": variant_summary(n).replace("summary.json", "curves.npz"),
@@ -89,7 +89,7 @@ rule humanoid_protocol_table:
     log:
         f"{RESULTS}/logs/humanoid_map/protocol_table.log",
     run:
-        from gsbfn.humanoid_map import write_humanoid_protocol
+        from gsbfn.pipeline.humanoid_map import write_humanoid_protocol
 
         protocol = [{**HPROT_V[n], "name": HPROT_V[n]["cell"], "summary": variant_summary(n),
                      "behaviours": protocol_behaviours(n)} for n in HPROT]

@@ -56,7 +56,7 @@ rule sensitivity_table:
     log:
         f"{RESULTS}/logs/sensitivity/table.log",
     run:
-        from gsbfn.sensitivity import write_sensitivity
+        from gsbfn.pipeline.sensitivity import write_sensitivity
 
         base = {Path(p).parent.name: p for p in input.base}
         variants = [(n, VARIANTS[n]["task"], VARIANTS[n].get("about", ""), variant_summary(n)) for n in SENSITIVITY]
@@ -79,7 +79,7 @@ rule claim_map_table:
     log:
         f"{RESULTS}/logs/sensitivity/claim_map.log",
     run:
-        from gsbfn.sensitivity import write_claim_map
+        from gsbfn.pipeline.sensitivity import write_claim_map
 
         write_claim_map(CLAIM_MAPS, lambda v: input.base if v is None else variant_summary(v["name"]),
                         output.table, output.figures)

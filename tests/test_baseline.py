@@ -5,10 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from gsbfn import config as C
-from gsbfn import kernels as K
-from gsbfn.baseline import CoveringGrid, covering_grid, humanoid_grid, max_activation, maze_grid
-from gsbfn.train import NoiseSource, make_agent, make_task, run_trial, train
+from gsbfn.core import config as C
+from gsbfn.learner.grid import CoveringGrid, covering_grid, max_activation
+from gsbfn.run.spec import humanoid_grid, maze_grid, run_spec
+from gsbfn.run.train import train
+from gsbfn.run.trial import NoiseSource, make_agent, make_task, run_trial
+from gsbfn.tasks.maze.compiled import run_maze_trial
 
 
 # ---------------------------------------------------------------------- the grid
@@ -102,15 +104,16 @@ def test_grid_method_is_refused_for_the_humanoid():
     cfg = C.resolve({})
     with pytest.raises(C.ConfigError, match="method 'grid' is defined for the maze only: the humanoid's grid "
                                             "would need 17,935,225 units"):
-        make_agent("humanoid", "grid", cfg, 8, (0.1,) * 3, 0.01)
+        run_spec(cfg, "humanoid", "grid", 1)
 
 
 # ---------------------------------------------------------------------- grid runs
 def _grid(backend_cap=8):
     cfg = C.resolve({"maze": {"network": {"initial_capacity": backend_cap, "growth_block": backend_cap}}})
-    tk = make_task("maze", cfg)
-    agent = make_agent("maze", "grid", cfg, 2, tk.u_max, tk.dt)
-    noise = NoiseSource(cfg["maze"]["agent"]["noise"], tk.env.max_episode_steps, agent.k, np.random.default_rng(3))
+    spec = run_spec(cfg, "maze", "grid", 1)
+    tk = make_task(spec)
+    agent = make_agent(spec, 2)
+    noise = NoiseSource(spec.noise, tk.env.max_episode_steps, agent.k, np.random.default_rng(3))
     return cfg, tk, agent, noise
 
 
@@ -141,7 +144,7 @@ def test_compiled_grid_trials_agree_with_the_reference(backend):
         z = noise_ref.trial()
         assert np.array_equal(z, noise_fast.trial())
         a = run_trial(t_ref, ref, z, True, trial=trial)
-        b = K.run_maze_trial_fast(t_fast, fast, z, True, trial=trial, backend=backend)
+        b = run_maze_trial(t_fast, fast, z, True, trial=trial, backend=backend)
         assert (a.steps, a.success, a.counts, a.events) == (b.steps, b.success, b.counts, b.events) and a.steps > 100
         assert close(b.ret, a.ret) and close(b.path, a.path) and close(b.rewards, a.rewards)
     da, db = ref.state_dict(), fast.state_dict()
@@ -177,7 +180,7 @@ def _summary(methods: dict) -> dict:
 def test_baseline_table_values():
     from scipy import stats
 
-    from gsbfn.baseline import baseline_section
+    from gsbfn.pipeline.baseline import baseline_section
 
     cfg = C.resolve({})
     main = _summary({"a": (18, 285, 286), "ae": (13, 245, 242)})
@@ -198,7 +201,7 @@ def test_baseline_table_values():
 def test_ledger_measured_effects(tmp_path):
     import json
 
-    from gsbfn.report import ledger_section
+    from gsbfn.pipeline.report import ledger_section
 
     cfg = C.resolve({})
     main = _summary({"a": (18, 285, 286), "ae": (13, 245, 242)})

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from gsbfn import bench
+import bench
 
 
 def test_humanoid_step_cost_compares_the_loop_with_bare_dart_on_the_same_motions():

@@ -8,7 +8,7 @@ import sys
 from conftest import subprocess_env
 from gsbfn import cli
 
-HEAVY = ("dartpy", "gsbfn.tasks.humanoid.env", "gsbfn.tasks.humanoid.render", "gsbfn.figures", "matplotlib",
+HEAVY = ("dartpy", "gsbfn.tasks.humanoid.env", "gsbfn.tasks.humanoid.render", "gsbfn.pipeline.figures", "matplotlib",
          "rerun", "torch")
 
 # Runs the CLI in this process's child and prints which of HEAVY it imported.
@@ -32,7 +32,7 @@ def _heavy_imports(argv) -> list[str]:
 
 
 def test_the_figure_names_are_the_registry_s():
-    from gsbfn.figures import FIGURES
+    from gsbfn.pipeline.figures import FIGURES
 
     assert sorted(cli.FIGURE_NAMES) == sorted(FIGURES) and len(set(cli.FIGURE_NAMES)) == len(cli.FIGURE_NAMES)
 

@@ -6,7 +6,8 @@ import pytest
 import yaml
 
 from conftest import gsbfn_cmd, subprocess_env
-from gsbfn import config as C
+from gsbfn.core import config as C
+from gsbfn.run import spec as RS
 
 
 def test_config_yaml_equals_the_schema_defaults(root):
@@ -27,9 +28,9 @@ def test_partial_config_keeps_other_defaults():
 
 def test_times_convert_to_steps():
     cfg = C.resolve({"maze": {"env": {"dt": 0.5}}})
-    p = C.network_params(cfg["maze"], "ae", dt=0.5)
+    p = RS.network_params(cfg["maze"], "ae", dt=0.5)
     assert p.t_add == 200 and p.t_erase == 200 and p.eliminate
-    assert not C.network_params(cfg["maze"], "a", dt=0.5).eliminate
+    assert not RS.network_params(cfg["maze"], "a", dt=0.5).eliminate
 
 
 @pytest.mark.parametrize("raw,where", [

@@ -11,11 +11,11 @@ from gymnasium.utils.env_checker import check_env
 
 import gsbfn
 from conftest import subprocess_env
-from gsbfn import config as C
+from gsbfn.core import config as C
 from gsbfn.tasks import ENTRY_POINTS, HUMANOID_ID, MAZE_ID
-from gsbfn.tasks.maze import ContinuousMaze
+from gsbfn.run.spec import humanoid_params, maze_env, maze_params
 
-DEFAULTS = {MAZE_ID: lambda cfg: C.maze_params(cfg["maze"]), HUMANOID_ID: lambda cfg: C.humanoid_params(cfg["humanoid"])}
+DEFAULTS = {MAZE_ID: lambda cfg: maze_params(cfg["maze"]), HUMANOID_ID: lambda cfg: humanoid_params(cfg["humanoid"])}
 OVERRIDE = {MAZE_ID: {"maze": {"env": {"max_steps": 37}}}, HUMANOID_ID: {"humanoid": {"env": {"t_total": 0.5}}}}
 
 
@@ -51,11 +51,8 @@ def test_make_lays_a_partial_configuration_over_the_defaults(env_id):
         gymnasium.make(env_id, config={task: {"env": {"bogus": 1}}})
 
 
-def test_the_maze_needs_no_arguments_and_refuses_two_sources():
-    env = ContinuousMaze()
-    assert env.params == C.maze_params(C.resolve({})["maze"])
-    assert ContinuousMaze(config={"maze": {"env": {"wall_contact": "slide"}}}).params.wall_contact == "slide"
-    with pytest.raises(ValueError, match="params or config"):
-        ContinuousMaze(env.params, config={})
+def test_the_maze_factory_builds_the_default_maze_or_a_partial_configuration_over_it():
+    assert maze_env().params == maze_params(C.resolve({})["maze"])
+    assert maze_env({"maze": {"env": {"wall_contact": "slide"}}}).params.wall_contact == "slide"
     with pytest.raises(C.ConfigError, match=r"maze\.env\.max_steps"):
-        ContinuousMaze(config={"maze": {"env": {"max_steps": 0}}})
+        maze_env({"maze": {"env": {"max_steps": 0}}})

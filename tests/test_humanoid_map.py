@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from gsbfn import config as C
-from gsbfn.humanoid_map import map_summary, outcome, unit_spread
+from gsbfn.core import config as C
+from gsbfn.pipeline.humanoid_map import map_summary, outcome, unit_spread
 
 
 def cell(success, max_height, stage_firsts, walls=(60.0, 120.0)):
@@ -46,7 +46,7 @@ def test_map_summary_in_words():
 
 
 def test_unit_spread_counts_allocations_by_stage(tmp_path):
-    from gsbfn.files import atomic_write_bytes, npz_bytes
+    from gsbfn.core.files import atomic_write_bytes, npz_bytes
 
     rng = np.random.default_rng(0)
     for seed in (1, 2):
@@ -90,7 +90,7 @@ def test_humanoid_map_config_errors_name_the_cell():
 def test_the_positive_control_covers_a_protocol_reading_that_changes_only_the_learner():
     """A protocol reading that changes only GSBFN's networks (M's pitch pair) has PPO's main runs as
     its control; one that changes the reward's scale has none unless a PPO reading matches it."""
-    from gsbfn.positive_control.spec import map_protocol_note
+    from gsbfn.pipeline.positive_control.spec import map_protocol_note
 
     pitch = {"network": {"shape": [2.0, 0.57] * 3 + [1.0, 0.3]}}
     rate = {"env": {"reward_scale": "rate"}, "agent": {"gamma_per": "second"}}

@@ -1,4 +1,4 @@
-"""The compiled backend (kernels.py) against the numpy reference, and against itself.
+"""The compiled backend (learner/compiled/, tasks/maze/compiled.py) against the numpy reference, and against itself.
 
 Where nothing is approximated the agreement is bit for bit: the maze physics, hypot, and the
 compiled trial with itself however it is interrupted, resumed and grown, and whether its trace
@@ -24,11 +24,17 @@ import numpy as np
 import pytest
 from numba import njit
 
-from gsbfn import config as C
-from gsbfn import kernels as K
-from gsbfn.network import Features
+from gsbfn.core import config as C
+from gsbfn.core.errors import NumericalFault
+from gsbfn.learner.compiled import arrays as KA
+from gsbfn.learner.compiled import elementary as KE
+from gsbfn.learner.compiled import features as KF
+from gsbfn.learner.compiled import session as KS
+from gsbfn.learner.network import Features
+from gsbfn.run.spec import run_spec
+from gsbfn.run.trial import NoiseSource, make_agent, make_task, run_trial, run_trial_compiled, trial_runner
 from gsbfn.tasks.maze import ContinuousMaze, all_walls
-from gsbfn.train import NoiseSource, NumericalFault, make_agent, make_task, run_trial
+from gsbfn.tasks.maze import compiled as MC
 
 AE_FAST = {"eps_max": 1.5, "T_erase": 20, "T_add": 10}  # eliminations within a trial, several per step
 
@@ -39,10 +45,10 @@ def make(method="ae", wall="stop", rule="most_active", seed=1, reset_eps=True, m
         net = {**AE_FAST, **net}
     cfg = C.resolve({"maze": {"env": {"wall_contact": wall, "max_steps": max_steps}, "network": net,
                               "agent": {"reset_activation_trace": reset_eps}}})
-    tk = make_task("maze", cfg)
-    agent = make_agent("maze", method, cfg, 2, tk.u_max, tk.dt)
-    noise = NoiseSource(cfg["maze"]["agent"]["noise"], tk.env.max_episode_steps, agent.k,
-                        np.random.default_rng(seed))
+    spec = run_spec(cfg, "maze", method, seed)
+    tk = make_task(spec)
+    agent = make_agent(spec, 2)
+    noise = NoiseSource(spec.noise, tk.env.max_episode_steps, agent.k, np.random.default_rng(seed))
     return tk, agent, noise
 
 
@@ -62,7 +68,7 @@ def assert_same_state(a, b):
 @njit
 def _exp_all(x, out):
     for i in range(x.size):
-        out[i] = K._exp_nonpos(x[i])
+        out[i] = KE.exp_nonpos(x[i])
 
 
 def test_exp_is_within_one_ulp_of_the_c_library():
@@ -82,7 +88,7 @@ def test_hypot_is_pythons():
     x = rng.normal(0, 3, 50_000) * np.exp(rng.normal(0, 4, 50_000))
     y = rng.normal(0, 3, 50_000)
     for a, b in zip(x.tolist() + [0.0, 3.0, 1e-310], y.tolist() + [0.0, 4.0, 1e-310]):
-        assert K.hypot(a, b) == math.hypot(a, b)
+        assert KE.hypot(a, b) == math.hypot(a, b)
 
 
 @pytest.mark.parametrize("wall", ["stop", "slide"])
@@ -96,10 +102,10 @@ def test_maze_physics_is_bit_for_bit(wall):
         x, y = rng.uniform(0.001, 6.999, 2)
         dx, dy = rng.uniform(-1.5, 1.5, 2)
         hits += env.first_hit(x, y, dx, dy)[1] >= 0
-        assert K.move(walls, wall == "slide", x, y, dx, dy) == env.move(x, y, dx, dy)
+        assert MC.move(walls, wall == "slide", x, y, dx, dy) == env.move(x, y, dx, dy)
     # Into a corner and along a wall, exactly.
     for x, y, dx, dy in [(1.5, 3.5, 1.0, 1.0), (4.5, 3.9, 0.3, 0.0), (2.0 - 1e-6, 3.5, 0.0, 0.4)]:
-        assert K.move(walls, wall == "slide", x, y, dx, dy) == env.move(x, y, dx, dy)
+        assert MC.move(walls, wall == "slide", x, y, dx, dy) == env.move(x, y, dx, dy)
     assert hits > 1000
 
 
@@ -112,12 +118,12 @@ def test_features_agree_with_the_reference(backend, n):
     rng = np.random.default_rng(n)
     for c in rng.uniform(0.0, 7.0, (n, 2)):
         net.allocate(c)
-    side = K.NetSide(net, tk.env.params.arena, use_grid=backend == "numba")
+    side = KS.NetSide(net, tk.env.params.arena, use_grid=backend == "numba")
     arrays, index, buf, _ = side.built()
     ref = Features(len(net.c))
     for s in list(rng.uniform(0.0, 7.0, (50, 2))) + [np.array([60.0, -40.0])]:  # the last: far from all
         net.features(s, ref)
-        K.features(arrays, side.const, index, buf, s)
+        KF.features(arrays, side.const, index, buf, s)
         rows = buf.rows[: buf.kept[0]]
         assert buf.scal[0] == pytest.approx(ref.a_max, rel=1e-15, abs=1e-300)
         kept = np.zeros(n, bool)
@@ -128,12 +134,12 @@ def test_features_agree_with_the_reference(backend, n):
         assert not buf.a[:n][~kept].any() and not buf.b[:n][~kept].any()
         rel = ref.b / ref.b.max()
         cut = side.const.cut
-        if cut == K.FULL_CUTOFF_LOG:
+        if cut == KA.FULL_CUTOFF_LOG:
             assert kept[rel > 1e-300].all()
         else:  # exactly the rows above e^-cut, up to the rounding of the comparison
             assert kept[rel > math.exp(-cut) * (1 + 1e-9)].all()
             assert not kept[rel < math.exp(-cut) * (1 - 1e-9)].any()
-        K.clear_features(buf)
+        KF.clear_features(buf)
         assert not buf.a.any() and not buf.b.any()
 
 
@@ -159,7 +165,7 @@ def test_trials_agree_with_the_reference(method, wall, rule, reset_eps, backend)
         z = noise_ref.trial()
         assert np.array_equal(z, noise_fast.trial())
         a = run_trial(t_ref, ref, z, True, trial=trial)
-        b = K.run_maze_trial_fast(t_fast, fast, z, True, trial=trial, backend=backend)
+        b = MC.run_maze_trial(t_fast, fast, z, True, trial=trial, backend=backend)
         assert (a.steps, a.success, a.counts) == (b.steps, b.success, b.counts)
         assert discrete(a.events) == discrete(b.events)
         for ea, eb in zip(a.events, b.events):
@@ -185,7 +191,7 @@ def test_trials_agree_with_the_reference(method, wall, rule, reset_eps, backend)
     # The greedy rollout (no noise, no learning) from the very same networks.
     fast.load_state_dict(ref.state_dict())
     ga = run_trial(t_ref, ref, None, False)
-    gb = K.run_maze_trial_fast(t_fast, fast, None, False, backend=backend)
+    gb = MC.run_maze_trial(t_fast, fast, None, False, backend=backend)
     assert (ga.steps, ga.success, gb.events, gb.counts) == (gb.steps, gb.success, [], dict.fromkeys(ga.counts, 0))
     assert close(gb.ret, ga.ret) and close(gb.path, ga.path)
 
@@ -201,8 +207,8 @@ def test_interrupted_grown_runs_are_bit_identical(method, rule, reset_eps, backe
     for trial in range(1, 9):
         z = noise1.trial()
         noise2.trial()
-        r = K.run_maze_trial_fast(t1, whole, z, True, trial=trial, backend=backend)
-        ses = K.maze_session(t2.env, parts, backend)
+        r = MC.run_maze_trial(t1, whole, z, True, trial=trial, backend=backend)
+        ses = MC.maze_session(t2.env, parts, backend)
         s, _ = t2.env.reset()
         parts.actor.reset_trial_traces(reset_eps)
         parts.critic.reset_trial_traces(reset_eps)
@@ -211,7 +217,7 @@ def test_interrupted_grown_runs_are_bit_identical(method, rule, reset_eps, backe
         while not ses.done:
             steps, ev = ses.run(z, True, trial, t_stop=steps + int(rng.integers(1, 40)))
             events += ev
-        assert steps == r.steps and ses.trial_f[K.TF_RET] == r.ret
+        assert steps == r.steps and ses.trial_f[KA.TF_RET] == r.ret
         assert np.array_equal(ses.path[: steps + 1], r.path) and np.array_equal(ses.rewards[:steps], r.rewards)
         assert discrete(events) == discrete(r.events)
         assert all(np.array_equal(a[4], b[4]) for a, b in zip(events, r.events))
@@ -219,7 +225,7 @@ def test_interrupted_grown_runs_are_bit_identical(method, rule, reset_eps, backe
         for side in (ses.actor, ses.critic):  # the grid kept in step equals one built afresh
             arrays, index, _, _ = side.views()
             count, rows = index.count.copy(), index.cell_rows.copy()
-            assert K.grid_build(arrays, index)
+            assert KF.grid_build(arrays, index)
             assert np.array_equal(count, index.count)
             assert all(np.array_equal(rows[c, :k], index.cell_rows[c, :k]) for c, k in enumerate(count))
     assert len(whole.actor.c) == 512 and len(parts.actor.c) < 512
@@ -229,14 +235,14 @@ def test_interrupted_grown_runs_are_bit_identical(method, rule, reset_eps, backe
 def test_active_rows_skip_nothing(method, reset_eps):
     """The trace updates visit only rows with a nonzero trace, or all rows: the same bits."""
     runs = []
-    for all_rows_at in (K.ALL_ROWS_AT, 0.0, 2.0):  # switching as it goes, always all rows, never
+    for all_rows_at in (KA.ALL_ROWS_AT, 0.0, 2.0):  # switching as it goes, always all rows, never
         tk, agent, noise = make(method, reset_eps=reset_eps)
-        ses = K.maze_session(tk.env, agent)
+        ses = MC.maze_session(tk.env, agent)
         for side in (ses.actor, ses.critic):
             side.const = side.const._replace(all_rows_at=all_rows_at)
         runs.append((tk, agent, noise))
     for _ in range(8):
-        results = [K.run_maze_trial_fast(tk, agent, noise.trial(), True) for tk, agent, noise in runs]
+        results = [MC.run_maze_trial(tk, agent, noise.trial(), True) for tk, agent, noise in runs]
         assert all(np.array_equal(r.path, results[0].path) for r in results)
         for _, agent, _ in runs[1:]:
             assert_same_state(runs[0][1], agent)
@@ -248,15 +254,15 @@ def test_session_follows_arrays_replaced_outside():
     t2, a2, noise2 = make("ae")
     z = noise1.trial()
     noise2.trial()
-    K.run_maze_trial_fast(t1, a1, z, True)
-    K.run_maze_trial_fast(t2, a2, z, True)
+    MC.run_maze_trial(t1, a1, z, True)
+    MC.run_maze_trial(t2, a2, z, True)
     a1.actor.reserve(len(a1.actor.c) + 1)  # new arrays under an existing session
     a1.critic.reserve(len(a1.critic.c) + 1)
     a2.load_state_dict(a1.state_dict())
     z = noise1.trial()
     noise2.trial()
-    r1 = K.run_maze_trial_fast(t1, a1, z, True)
-    r2 = K.run_maze_trial_fast(t2, a2, z, True)
+    r1 = MC.run_maze_trial(t1, a1, z, True)
+    r2 = MC.run_maze_trial(t2, a2, z, True)
     assert (r1.steps, r1.ret) == (r2.steps, r2.ret)
     assert_same_state(a1, a2)
 
@@ -267,11 +273,13 @@ def test_numpy_backend_is_the_reference_and_bad_names_fail():
     z = noise1.trial()
     noise2.trial()
     r1 = run_trial(t1, a1, z, True)
-    r2 = K.run_maze_trial_fast(t2, a2, z, True, backend="numpy")
+    r2 = trial_runner("numpy")(t2, a2, z, True)
     assert (r1.steps, r1.ret, discrete(r1.events)) == (r2.steps, r2.ret, discrete(r2.events))
     assert_same_state(a1, a2)
-    with pytest.raises(ValueError, match="backend"):
-        K.run_maze_trial_fast(t2, a2, z, True, backend="cuda")
+    with pytest.raises(ValueError, match="backend='cuda'; allowed: numpy, numba, numba-full"):
+        trial_runner("cuda")
+    with pytest.raises(ValueError, match="backend='numpy'; the compiled maze trial runs on numba, numba-full"):
+        MC.run_maze_trial(t2, a2, z, True, backend="numpy")
 
 
 @pytest.mark.parametrize("backend", ["numba", "numba-full"])
@@ -279,7 +287,7 @@ def test_allocation_on_b_stops_at_one_unit_in_every_backend(backend):
     """allocation_test = 'b': both learners allocate one unit per network, at the start state,
     and never a second (max_i b_i = 1 with one unit)."""
     runs = []
-    for runner in (run_trial, lambda *a, **k: K.run_maze_trial_fast(*a, **k, backend=backend)):
+    for runner in (run_trial, lambda *a, **k: MC.run_maze_trial(*a, **k, backend=backend)):
         tk, agent, noise = make("a", allocation_test="b")
         for trial in (1, 2):
             res = runner(tk, agent, noise.trial(), True, trial=trial)
@@ -291,7 +299,7 @@ def test_allocation_on_b_stops_at_one_unit_in_every_backend(backend):
 def test_faults_are_the_references(backend):
     """The unit cap and a non-finite TD error stop the trial with the reference's message."""
     messages = []
-    for runner in (run_trial, lambda *a, **k: K.run_maze_trial_fast(*a, **k, backend=backend)):
+    for runner in (run_trial, lambda *a, **k: MC.run_maze_trial(*a, **k, backend=backend)):
         tk, agent, noise = make("a", max_units=5)
         with pytest.raises(NumericalFault) as exc:
             runner(tk, agent, noise.trial(), True, trial=3)
@@ -310,11 +318,11 @@ def test_faults_are_the_references(backend):
 def humanoid_pair(backend, seed=1, **net):
     """A reference agent and a second agent driven by its compiled twin, same parameters."""
     cfg = C.resolve({"humanoid": {"network": {"initial_capacity": 8, "growth_block": 8, **net}}})
-    tk = make_task("humanoid", cfg)
-    ref, other = (make_agent("humanoid", "ae", cfg, 8, tk.u_max, tk.dt) for _ in range(2))
-    noise = NoiseSource(cfg["humanoid"]["agent"]["noise"], tk.env.max_episode_steps, ref.k,
-                        np.random.default_rng(seed))
-    return tk, ref, other, K.compiled_agent(other, backend), noise
+    spec = run_spec(cfg, "humanoid", "ae", seed)
+    tk = make_task(spec)
+    ref, other = (make_agent(spec, 8) for _ in range(2))
+    noise = NoiseSource(spec.noise, tk.env.max_episode_steps, ref.k, np.random.default_rng(seed))
+    return tk, ref, other, KS.compiled_agent(other, backend), noise
 
 
 @pytest.mark.parametrize("backend", ["numba", "numba-full"])
@@ -367,7 +375,7 @@ def test_step_learner_runs_are_deterministic_and_fail_like_the_reference():
     results = []
     for _ in range(2):
         tk, _, other, fast, noise = humanoid_pair("numba")
-        r = K.run_trial_fast(tk, other, noise.trial(), True, trial=1)
+        r = run_trial_compiled(tk, other, noise.trial(), True, trial=1)
         results.append((r.steps, r.ret, r.path.tobytes(), other.actor.w[: other.actor.n].tobytes(),
                         [e[:4] for e in r.events]))
     assert results[0] == results[1]
@@ -375,6 +383,31 @@ def test_step_learner_runs_are_deterministic_and_fail_like_the_reference():
     for backend in ("numpy", "numba"):
         tk, _, other, _, noise = humanoid_pair(backend, max_units=5)
         with pytest.raises(NumericalFault) as exc:
-            K.run_trial_fast(tk, other, noise.trial(), True, trial=2, backend=backend)
+            trial_runner(backend)(tk, other, noise.trial(), True, trial=2)
         messages.append(str(exc.value))
     assert messages[0] == messages[1] and "max_units=5" in messages[0]
+
+
+def test_stale_caches_drop_every_compiled_module_s_cache_when_any_source_changed(tmp_path):
+    """numba keys a cached kernel by its own file only; an edit of one compiled module must drop
+    the caches of all of them (their kernels inline each other's)."""
+    from gsbfn.learner.compiled import stale_caches
+
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text("x = 1\n")
+    b.write_text("y = 2\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    stamp = cache / "stamp"
+
+    def caches():
+        for name in ("a.f-1.py311.nbi", "a.f-1.py311.0.nbc", "b.g-3.py311.nbi", "c.h-1.py311.nbi"):
+            (cache / name).write_bytes(b"")
+
+    caches()
+    assert stale_caches((a, b), stamp) == 3  # no stamp yet: a's and b's, not c's
+    assert sorted(p.name for p in cache.iterdir()) == ["c.h-1.py311.nbi", "stamp"]
+    caches()
+    assert stale_caches((a, b), stamp) == 0  # unchanged sources: the caches stay
+    b.write_text("y = 3\n")
+    assert stale_caches((a, b), stamp) == 3  # b changed: a's go too

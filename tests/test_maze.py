@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from gsbfn import config as C
+from gsbfn.core import config as C
+from gsbfn.run import spec as RS
 from gsbfn.tasks.maze import ContinuousMaze, MazeParams, all_walls
 
 
 def default_params(**kw) -> MazeParams:
-    p = C.maze_params(C.resolve({})["maze"])
+    p = RS.maze_params(C.resolve({})["maze"])
     return MazeParams(**{**p.__dict__, **kw})
 
 

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from gsbfn.agent import ActorCritic, AgentParams, g
-from gsbfn.network import GSBFN, Features, NetworkParams, UnitCapError
+from gsbfn.learner.agent import ActorCritic, AgentParams, g
+from gsbfn.core.errors import UnitCapError
+from gsbfn.learner.network import GSBFN, Features, NetworkParams
 
 
 def params(**kw):

@@ -191,7 +191,7 @@ def test_sensitivity_target_plans_every_variant(root, tmp_path):
 
 
 def test_sensitivity_table_from_summaries(small_run, tmp_path):
-    from gsbfn.sensitivity import write_sensitivity
+    from gsbfn.pipeline.sensitivity import write_sensitivity
 
     maze = small_run / "results-small" / "maze" / "summary.json"
     md, png = tmp_path / "report" / "sensitivity.md", tmp_path / "figs" / "sensitivity.png"
@@ -217,8 +217,8 @@ def test_claim_map_plans_ae_only_cells(root, tmp_path):
 
 
 def test_claim_map_table_from_summaries(small_run, tmp_path):
-    from gsbfn import config as C
-    from gsbfn.sensitivity import write_claim_map
+    from gsbfn.core import config as C
+    from gsbfn.pipeline.sensitivity import write_claim_map
 
     maps = C.claim_maps(C.resolve({}))
     maze = small_run / "results-small" / "maze" / "summary.json"

@@ -20,10 +20,11 @@ pytest.importorskip("stable_baselines3", reason="the positive control needs the 
                     "pip install -e '.[control]'")
 pytest.importorskip("torch", reason="the positive control needs the 'control' extra: pip install -e '.[control]'")
 
-from gsbfn import config as C  # noqa: E402
-from gsbfn.files import read_trials_csv  # noqa: E402
-from gsbfn.positive_control import spec as S  # noqa: E402
-from gsbfn.positive_control import summary as PS  # noqa: E402
+from gsbfn.core import config as C  # noqa: E402
+from gsbfn.run import spec as RS  # noqa: E402
+from gsbfn.core.files import read_trials_csv  # noqa: E402
+from gsbfn.pipeline.positive_control import spec as S  # noqa: E402
+from gsbfn.pipeline.positive_control import summary as PS  # noqa: E402
 from gsbfn.tasks.humanoid.env import trial_stage  # noqa: E402
 
 OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "model.zip", "vecnormalize.pkl", "run.json")
@@ -86,7 +87,7 @@ def test_run_files_hold_the_episodes_and_the_evaluation(runs):
     run = json.loads((d / "run.json").read_text())
     cfg = C.resolve(ONE_ENV)
     env = cfg["humanoid"]["env"]
-    assert run["spec"]["gamma"] == C.step_discount(cfg["humanoid"]) == 0.9  # the reading's own discount
+    assert run["spec"]["gamma"] == RS.step_discount(cfg["humanoid"]) == 0.9  # the reading's own discount
     assert run["spec"]["humanoid"]["env"] == env and run["spec"]["reading"] == "main" and run["seed"] == 1
     assert run["env_steps"] == 1024 and run["torch_threads"] == 1 and run["resumed_from_env_step"] is None
     assert run["versions"]["torch"] and run["versions"]["stable-baselines3"] and run["wall_time_s"] > 0
@@ -126,7 +127,7 @@ def test_saved_policy_is_the_evaluated_one(runs):
 
     from stable_baselines3 import PPO
 
-    from gsbfn.positive_control.train import Tally, make_env
+    from gsbfn.pipeline.positive_control.train import Tally, make_env
 
     d = runs / "a"
     run = json.loads((d / "run.json").read_text())
@@ -198,7 +199,7 @@ def test_aggregate_and_report(runs, tmp_path):
     text = md.read_text()
     k = sum(r["stands"])
     assert text.startswith("# Positive control: PPO on the same environment")
-    from gsbfn.stats import success_interval
+    from gsbfn.core.stats import success_interval
 
     e = success_interval(k, 2)
     assert f"| PPO, reading `main` (γ = 0.9) | 2 | {k}/2 [{e.low:.2f}, {e.high:.2f}] |" in text

@@ -5,10 +5,10 @@ import platform
 
 import pytest
 
-from gsbfn import config as C
-from gsbfn import provenance as P
-from gsbfn.aggregate import aggregate
-from gsbfn.train import train
+from gsbfn.core import config as C
+from gsbfn.core import provenance as P
+from gsbfn.pipeline.aggregate import aggregate
+from gsbfn.run.train import train
 
 
 def test_cpu_model_reads_the_model_name(tmp_path):

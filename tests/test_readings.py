@@ -8,8 +8,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gsbfn import config as C
-from gsbfn.humanoid_map import behaviours
+from gsbfn.core import config as C
+from gsbfn.run import spec as RS
+from gsbfn.pipeline.humanoid_map import behaviours
 from gsbfn.tasks.humanoid.behaviours import BEHAVIOURS, behaviour_actions, rollout
 from gsbfn.tasks.humanoid.env import HumanoidParams, HumanoidStandUpEnv
 
@@ -52,14 +53,14 @@ def test_failure_term_and_its_weight():
 
 def test_per_step_discount_and_trace_decay():
     tc = C.resolve({})["humanoid"]
-    assert C.step_discount(tc) == 0.9
+    assert RS.step_discount(tc) == 0.9
     sec = C.resolve({"humanoid": {"agent": {"gamma_per": "second", "lambda_per": "second"}}})["humanoid"]
-    assert C.step_discount(sec) == pytest.approx(0.9 ** 0.01) and C.step_discount(sec) == pytest.approx(0.998947, abs=1e-6)
-    p = C.agent_params(sec, (0.1, 0.1, 0.1))
+    assert RS.step_discount(sec) == pytest.approx(0.9 ** 0.01) and RS.step_discount(sec) == pytest.approx(0.998947, abs=1e-6)
+    p = RS.agent_params(sec, (0.1, 0.1, 0.1))
     assert p.gamma == pytest.approx(math.exp(0.01 * math.log(0.9))) and p.lam == pytest.approx(0.6 ** 0.01)
     # The maze's dt is one step: both units agree.
     maze = C.resolve({"maze": {"agent": {"gamma_per": "second"}}})["maze"]
-    assert C.step_discount(maze) == 0.9
+    assert RS.step_discount(maze) == 0.9
     with pytest.raises(C.ConfigError, match="gamma_per"):
         C.resolve({"humanoid": {"agent": {"gamma_per": "minute"}}})
 
@@ -116,7 +117,7 @@ def test_what_each_reading_makes_optimal():
 
 
 def test_behaviours_verdict_in_words():
-    from gsbfn.report import behaviours_table, behaviours_verdict
+    from gsbfn.pipeline.report import behaviours_table, behaviours_verdict
 
     def table(sit, fall, stand, whole):
         b = {k: {"discounted": v, "return": w, "steps": 25} for k, v, w in zip(BEHAVIOURS, (sit, fall, stand), whole)}

@@ -11,8 +11,9 @@ import pytest
 import yaml
 
 from conftest import gsbfn_cmd, subprocess_env
-from gsbfn import config as C
-from gsbfn.train import CHECKPOINT, NumericalFault, train
+from gsbfn.core import config as C
+from gsbfn.core.errors import NumericalFault
+from gsbfn.run.train import CHECKPOINT, train
 
 SAME = ("trials.csv", "network.npz", "motions.npz")
 
@@ -150,9 +151,10 @@ def test_humanoid_same_seed_same_bytes_and_resume(tmp_path):
 
 
 def test_a_diverging_simulation_is_a_fault():
-    from gsbfn.train import make_task
+    from gsbfn.run.spec import run_spec
+    from gsbfn.run.trial import make_task
 
-    tk = make_task("humanoid", C.resolve({}))
+    tk = make_task(run_spec(C.resolve({}), "humanoid", "a", 1))
     obs, _ = tk.env.reset()
     pose = tk.env.pose()
     tk.check(obs, pose, 1, 0)  # the real state passes

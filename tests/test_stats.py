@@ -2,7 +2,7 @@
 
 import pytest
 
-from gsbfn.stats import Estimate, difference_interval, fisher_two_sided, mean_interval, success_interval, verdict
+from gsbfn.core.stats import Estimate, difference_interval, fisher_two_sided, mean_interval, success_interval, verdict
 
 
 def test_fisher_on_the_papers_counts():

@@ -9,9 +9,10 @@ import pytest
 import yaml
 
 from conftest import gsbfn_cmd, subprocess_env
-from gsbfn import config as C
-from gsbfn.files import read_trials_csv
-from gsbfn.train import train, trial_columns
+from gsbfn.core import config as C
+from gsbfn.core.files import read_trials_csv
+from gsbfn.run.train import train
+from gsbfn.run.trial import trial_columns
 
 TRIALS = 12
 

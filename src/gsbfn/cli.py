@@ -20,7 +20,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import config as C
+from .core import config as C
 
 
 class UsageError(ValueError):
@@ -148,7 +148,7 @@ def _add_positive_control(sub):
 
 
 def _positive_control(args) -> int:
-    from . import positive_control as PC
+    from .pipeline import positive_control as PC
 
     if args.pc_command == "train":
         cfg = C.load(args.config)
@@ -158,7 +158,7 @@ def _positive_control(args) -> int:
         spec = PC.run_spec(cfg, args.reading, args.seed)
         _writable_dir(args.out)
         PC.require_control_extra()
-        from .positive_control.train import train_control
+        from .pipeline.positive_control.train import train_control
 
         run = train_control(spec, args.out, progress=None if args.quiet else sys.stderr)
         ev = run["evaluation"]
@@ -173,14 +173,14 @@ def _positive_control(args) -> int:
         spec = PC.run_spec(cfg, args.reading, args.seed)
         _writable_dir(args.out)
         PC.require_control_extra()
-        from .positive_control.train import snapshot
+        from .pipeline.positive_control.train import snapshot
 
         try:
             snapshot(spec, args.run, args.out)
         except FileNotFoundError as exc:
             raise UsageError(f"--run: {exc}") from None
         return 0
-    from .positive_control import summary as S
+    from .pipeline.positive_control import summary as S
 
     if args.pc_command == "aggregate":
         for d in args.runs:
@@ -203,8 +203,8 @@ def _positive_control(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)  # argparse exits 2 with a message on bad arguments
-    from .positive_control.spec import ControlExtraMissing
-    from .train import NumericalFault
+    from .core.errors import NumericalFault
+    from .pipeline.positive_control.spec import ControlExtraMissing
 
     try:
         return _dispatch(args)
@@ -219,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _dispatch(args) -> int:
     if args.command == "train":
-        from .train import train
+        from .run.train import train
 
         cfg = C.load(args.config)
         _writable_dir(args.out)
@@ -232,18 +232,18 @@ def _dispatch(args) -> int:
               f"({run['us_per_step']} us/step)")
         return 0
     if args.command == "aggregate":
-        from .aggregate import aggregate
+        from .pipeline.aggregate import aggregate
 
         aggregate(args.task, args.runs, args.out_summary, args.out_curves)
         return 0
     if args.command == "figure":
-        from .figures import FIGURES
+        from .pipeline.figures import FIGURES
 
         cfg = C.load(args.config)
         FIGURES[args.name](cfg=cfg, summary=args.summary, curves=args.curves, out=args.out)
         return 0
     if args.command == "report":
-        from .report import write_report
+        from .pipeline.report import write_report
 
         cfg = C.load_many(args.config or [])
         known = {v["name"] for v in cfg["sensitivity"]["variants"]}
@@ -255,14 +255,14 @@ def _dispatch(args) -> int:
                      behaviours=args.behaviours)
         return 0
     if args.command == "behaviours":
-        from .humanoid_map import write_behaviours
+        from .pipeline.humanoid_map import write_behaviours
 
         table = write_behaviours(C.load(args.config)["humanoid"], args.out)
         print("  ".join(f"{k}: {v['discounted']:.4g}" for k, v in table["behaviours"].items())
               + f"  (discounted; first: {table['best_discounted']})")
         return 0
     if args.command == "units":
-        from .humanoid_map import write_unit_spread
+        from .pipeline.humanoid_map import write_unit_spread
 
         write_unit_spread(args.runs, args.out)
         return 0

@@ -336,7 +336,7 @@ properties:
       checkpoint_every: {description: Save the run's whole state every this many trials (a killed run resumes there)., type: integer, minimum: 1, default: 100}
       backend:
         description: >
-          numba: the compiled trial loop of kernels.py with a spatial grid (about 3 us per step);
+          numba: the compiled trial loop (tasks/maze/compiled.py) with a spatial grid (about 3 us per step);
           numba-full: compiled, every unit in every sum; numpy: the plain reference (about 60 us).
           The same math, not the same last bits: runs of different backends drift apart.
         enum: [numba, numba-full, numpy]
@@ -449,7 +449,7 @@ properties:
       backend:
         description: >
           The learner's implementation; DART steps the robot in every case. numba: the compiled
-          learner of kernels.py (a unit enters the sums where a_i >= e^-36 max_k a_k);
+          learner of learner/compiled/ (a unit enters the sums where a_i >= e^-36 max_k a_k);
           numba-full: compiled, every unit in every sum; numpy: the plain reference. The same
           math, not the same last bits: runs of different backends drift apart.
         enum: [numba, numba-full, numpy]

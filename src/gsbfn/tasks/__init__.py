@@ -12,7 +12,8 @@ import gymnasium
 
 MAZE_ID = "gsbfn/ContinuousMaze-v0"
 HUMANOID_ID = "gsbfn/HumanoidStandUp-v0"
-ENTRY_POINTS = {MAZE_ID: "gsbfn.tasks.maze:ContinuousMaze", HUMANOID_ID: "gsbfn.tasks.humanoid:make_env"}
+# (The configuration becomes an env's parameters in the run spec: tasks/ read no configuration.)
+ENTRY_POINTS = {MAZE_ID: "gsbfn.run.spec:maze_env", HUMANOID_ID: "gsbfn.run.spec:humanoid_env"}
 
 for _id, _entry in ENTRY_POINTS.items():
     if _id not in gymnasium.registry:  # (a second import, e.g. a reload, finds them there)

@@ -1,0 +1,425 @@
+"""One positive-control run: Stable-Baselines3's PPO on the humanoid stand-up environment of the
+GSBFN runs (the same class, built from the same validated section, sensors off as in training),
+with checkpoints, an evaluation of the trained deterministic policy, and its output files.
+
+Needs the optional `control` extra (torch, Stable-Baselines3): nothing else imports this module
+at module level.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import pickle
+import platform
+import random
+import sys
+import time
+from importlib.metadata import version
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes
+from ...core.provenance import git_revision, package_versions
+from ...run.spec import humanoid_params
+from ...run.trial import task_env
+from ...tasks.humanoid.env import trial_stage
+from .spec import learning_key
+from .summary import EPISODE_COLUMNS, training_summary
+
+CHECKPOINT = "checkpoint.pkl"
+OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "model.zip", "vecnormalize.pkl", "run.json")
+OBS_CLIP = 10.0  # VecNormalize's defaults: normalized observations and rewards clipped to +-10
+REWARD_CLIP = 10.0
+
+
+class RestoreError(RuntimeError):
+    """A checkpoint's environment state could not be rebuilt exactly."""
+
+
+class Tally:
+    """The finished episodes of all of a run's envs, in the order they finished, and the env
+    steps taken (the vectorized env steps its envs one after the other)."""
+
+    def __init__(self):
+        self.rows: list[dict] = []
+        self.env_steps = 0
+
+
+class EpisodeLog(gym.Wrapper):
+    """Directly around one humanoid env: a row per finished episode into the run's Tally (the
+    env's own rewards, not PPO's normalized ones), and the actions of the episode under way, which
+    a resumed run replays on a fresh env to rebuild its state (equal actions give bit-identical
+    trajectories)."""
+
+    def __init__(self, env: gym.Env, rise_height: float, tally: Tally):
+        super().__init__(env)
+        self.rise_height = float(rise_height)
+        self.tally = tally
+        self._begin()
+
+    def _begin(self) -> None:
+        self.actions: list[np.ndarray] = []
+        self.ret = 0.0
+        self.max_y = -np.inf
+
+    def reset(self, **kwargs):
+        out = self.env.reset(**kwargs)
+        self._begin()
+        return out
+
+    def step(self, action):
+        u = np.array(action, dtype=np.float64)
+        obs, r, terminated, truncated, info = self.env.step(u)
+        self.actions.append(u)
+        self.ret += r
+        self.max_y = max(self.max_y, info["y"])
+        t = self.tally
+        t.env_steps += 1
+        if terminated or truncated:
+            t.rows.append(episode_row(len(t.rows) + 1, t.env_steps, len(self.actions), self.ret, info, self.max_y,
+                                      self.rise_height))
+        return obs, r, terminated, truncated, info
+
+    def state(self) -> dict:
+        return {"actions": np.array(self.actions).reshape(-1, 3), "ret": self.ret, "max_y": self.max_y}
+
+    def restore(self, state: dict) -> np.ndarray:
+        """Rebuild the episode under way from its actions (on the env itself, past the tally);
+        the observation it reaches."""
+        obs, _ = self.env.reset()
+        for u in state["actions"]:
+            obs, *_ = self.env.step(u)
+        self.actions = [np.array(u) for u in state["actions"]]
+        self.ret, self.max_y = state["ret"], state["max_y"]
+        return obs
+
+
+def episode_row(n: int, env_steps: int, steps: int, ret: float, info: dict, max_y: float, rise_height: float) -> dict:
+    """A finished episode as a row of episodes.csv (the same measures as trials.csv's)."""
+    fell, success, pitch = bool(info["fell"]), bool(info["success"]), float(info["pitch"])
+    return {"episode": n, "env_steps": env_steps, "steps": steps, "return": float(ret), "success": int(success),
+            "fell": int(fell), "max_height": float(max_y), "final_height": float(info["y"]), "final_pitch": pitch,
+            "stage": trial_stage(fell, pitch, float(max_y), success, rise_height)}
+
+
+def make_env(spec: dict, tally: Tally) -> tuple[gym.Env, EpisodeLog]:
+    """The GSBFN runs' environment (run/trial.py's task_env) with its action rescaled to [-1, 1]."""
+    env = task_env("humanoid", humanoid_params(spec["humanoid"]))
+    log = EpisodeLog(env, spec["humanoid"]["env"]["rise_height"], tally)
+    return gym.wrappers.RescaleAction(log, -1.0, 1.0), log
+
+
+def build(spec: dict):
+    """The vectorized (ppo.n_envs copies, stepped one after the other), normalized env and a
+    fresh PPO seeded with the run's seed; the run's Tally and each env's EpisodeLog."""
+    p = spec["ppo"]
+    tally = Tally()
+    envs = [make_env(spec, tally) for _ in range(p["n_envs"])]
+    venv = VecNormalize(DummyVecEnv([lambda e=e: e for e, _ in envs]), norm_obs=p["normalize_observation"],
+                        norm_reward=p["normalize_reward"], clip_obs=OBS_CLIP, clip_reward=REWARD_CLIP,
+                        gamma=spec["gamma"])
+    arch = list(p["net_arch"])
+    model = PPO("MlpPolicy", venv, learning_rate=p["learning_rate"], n_steps=p["n_steps"],
+                batch_size=p["batch_size"], n_epochs=p["n_epochs"], gamma=spec["gamma"], gae_lambda=p["gae_lambda"],
+                clip_range=p["clip_range"], ent_coef=p["ent_coef"], vf_coef=p["vf_coef"],
+                max_grad_norm=p["max_grad_norm"],
+                policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "log_std_init": p["log_std_init"]},
+                seed=spec["seed"], device="cpu", verbose=0)
+    return model, venv, tally, [log for _, log in envs]
+
+
+def deterministic_torch() -> None:
+    """One thread (2-core machine, jobs side by side) and deterministic kernels."""
+    torch.set_num_threads(1)
+    try:
+        torch.set_num_interop_threads(1)
+    except RuntimeError:  # only allowed before the first parallel work of the process
+        pass
+    torch.use_deterministic_algorithms(True)
+
+
+# ---------------------------------------------------------------------- checkpoints
+def _state(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], key: str, wall_s: float) -> dict:
+    """Everything the rest of the run depends on, taken between two rollouts."""
+    return {
+        "key": key,
+        "num_timesteps": model.num_timesteps,
+        "n_updates": model._n_updates,
+        "episode_num": model._episode_num,
+        "progress_remaining": model._current_progress_remaining,
+        "policy": model.policy.state_dict(),
+        "optimizer": model.policy.optimizer.state_dict(),
+        "last_obs": np.array(model._last_obs),
+        "last_episode_starts": np.array(model._last_episode_starts),
+        "vecnormalize": {"obs_rms": venv.obs_rms, "ret_rms": venv.ret_rms, "returns": np.array(venv.returns),
+                         "old_obs": np.array(venv.old_obs), "old_reward": np.array(venv.old_reward)},
+        "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()},
+        "rows": list(tally.rows),
+        "env_steps": tally.env_steps,
+        "episodes_under_way": [log.state() for log in logs],
+        "wall_s": wall_s,
+    }
+
+
+def save_checkpoint(out: Path, state: dict) -> None:
+    atomic_write_bytes(out / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def load_checkpoint(out: Path, key: str, budget: int) -> dict | None:
+    """The run's checkpoint if one exists for the same learning specification and not beyond the
+    budget; else None (the run starts over)."""
+    path = out / CHECKPOINT
+    if not path.exists():
+        return None
+    try:
+        state = pickle.loads(path.read_bytes())
+    except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, ImportError):
+        return None
+    if not isinstance(state, dict) or state.get("key") != key or state.get("num_timesteps", budget + 1) > budget:
+        return None
+    return state
+
+
+def restore(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], state: dict) -> float:
+    """Put a freshly built run into the checkpoint's state (the RNGs last). Returns how far the
+    replayed envs' observations are from the checkpoint's (the largest absolute difference).
+
+    With one env the replay is exact, and the resumed run's files equal an uninterrupted run's.
+    With several, DART worlds stepped in turn in one process do not evolve independently in the
+    last bits (an env stepped beside another drifts ~1e-13 from the same env stepped alone), so
+    an env replayed alone reaches a state a little off the checkpoint's, contacts may amplify it,
+    and the resumed run is a valid run but not byte-identical to an uninterrupted one (which is
+    deterministic: its interleaving is always the same)."""
+    model.policy.load_state_dict(state["policy"])
+    model.policy.optimizer.load_state_dict(state["optimizer"])
+    model.num_timesteps = state["num_timesteps"]
+    model._n_updates = state["n_updates"]
+    model._episode_num = state["episode_num"]
+    model._current_progress_remaining = state["progress_remaining"]
+    model._last_obs = np.array(state["last_obs"])
+    model._last_episode_starts = np.array(state["last_episode_starts"])
+    vn = state["vecnormalize"]
+    venv.obs_rms, venv.ret_rms = vn["obs_rms"], vn["ret_rms"]
+    venv.returns, venv.old_obs, venv.old_reward = vn["returns"], vn["old_obs"], vn["old_reward"]
+    replayed = np.array([log.restore(under_way) for log, under_way in zip(logs, state["episodes_under_way"],
+                                                                           strict=True)])
+    deviation = float(np.max(np.abs(replayed - venv.old_obs)))
+    if deviation and len(logs) == 1:  # one env alone in the process replays bit-identically
+        raise RestoreError(f"replaying the episode under way did not rebuild the env's state (observation off "
+                           f"by {deviation:.3g}): delete {CHECKPOINT} to start the run over")
+    if deviation:  # the policy's next input is where the envs are now
+        venv.old_obs = replayed
+        model._last_obs = venv.normalize_obs(replayed)
+    tally.rows, tally.env_steps = list(state["rows"]), state["env_steps"]
+    torch.set_rng_state(state["rng"]["torch"])
+    np.random.set_state(state["rng"]["numpy"])
+    random.setstate(state["rng"]["python"])
+    return deviation
+
+
+class _Checkpoints(BaseCallback):
+    """Saves the state at the start of the first rollout past each multiple of `every` env steps
+    (the previous rollout trained on, the buffer empty), and prints a progress line."""
+
+    def __init__(self, every: int, save, progress):
+        super().__init__()
+        self.every, self.save, self.progress = every, save, progress
+        self.next_at = None
+
+    def _on_rollout_start(self) -> None:
+        n = self.model.num_timesteps
+        if self.next_at is None:  # the first rollout of this sitting: nothing new to save
+            self.next_at = (n // self.every + 1) * self.every
+            return
+        if n >= self.next_at:
+            self.next_at = (n // self.every + 1) * self.every
+            self.save()
+            self.progress()
+
+    def _on_step(self) -> bool:
+        return True
+
+
+# ---------------------------------------------------------------------- evaluation
+def evaluate(model: PPO, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
+    """One episode of the trained policy without exploration (its mean action) from the fixed
+    start on a fresh env: what it reaches, and its trajectory (breast height, reward, action)."""
+    tally = Tally()
+    env, log = make_env(spec, tally)
+    obs, _ = env.reset()
+    ys, rewards, actions, pitches = [], [], [], []
+    terminated = truncated = False
+    info: dict = {}
+    while not (terminated or truncated):
+        a, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
+        obs, r, terminated, truncated, info = env.step(a)
+        ys.append(info["y"])
+        rewards.append(r)
+        actions.append(log.actions[-1])
+        pitches.append(info["pitch"])
+    row = tally.rows[-1]
+    result = {k: row[k] for k in ("steps", "return", "success", "fell", "max_height", "final_height", "final_pitch",
+                                  "stage")}
+    result["success"], result["fell"] = bool(result["success"]), bool(result["fell"])
+    traj = {"y": np.array(ys), "reward": np.array(rewards), "action": np.array(actions), "pitch": np.array(pitches)}
+    return result, traj
+
+
+# ---------------------------------------------------------------------- the run
+def _machine() -> str:
+    name = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            name = next((line.split(":", 1)[1].strip() for line in fh if line.startswith("model name")), name)
+    except OSError:
+        pass
+    return f"{name}, {os.cpu_count()} cores"
+
+
+def _versions() -> dict:
+    out = package_versions()
+    out["torch"] = torch.__version__
+    out["stable-baselines3"] = version("stable-baselines3")
+    return out
+
+
+def _csv_bytes(rows: list[dict]) -> bytes:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=EPISODE_COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue().encode()
+
+
+def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
+    """Train one (reading, seed) run of `spec` (spec.run_spec) and write into `out`:
+    episodes.csv, evaluation.json and .npz, model.zip and vecnormalize.pkl (the trained policy and
+    its observation statistics), and run.json last, each atomically, all at the end. Every
+    `checkpoint_every` env steps the whole state goes to out/checkpoint.pkl; the same call after a
+    kill resumes there and writes the same files as an uninterrupted run."""
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUTS:  # old outputs must not pass for this run's
+        (out / name).unlink(missing_ok=True)
+    deterministic_torch()
+    budget, key = int(spec["env_steps"]), learning_key(spec)
+    tag = f"[positive_control/{spec['reading']}/seed{spec['seed']}]"
+
+    model, venv, tally, logs = build(spec)
+    state = load_checkpoint(out, key, budget)
+    earlier_s, deviation = 0.0, None
+    if state is not None:
+        deviation = restore(model, venv, tally, logs, state)
+        earlier_s = state["wall_s"]
+        if progress is not None:
+            print(f"{tag} resuming after env step {state['num_timesteps']} from {CHECKPOINT} (replayed envs off the "
+                  f"checkpoint's state by {deviation:.3g})", file=progress, flush=True)
+
+    def elapsed() -> float:
+        return earlier_s + time.perf_counter() - t0
+
+    def save():
+        save_checkpoint(out, _state(model, venv, tally, logs, key, elapsed()))
+
+    def report():
+        if progress is None:
+            return
+        rows = tally.rows[-50:]
+        n, spent = model.num_timesteps, elapsed()
+        recent = (f"last {len(rows)} episodes: stood {sum(r['success'] for r in rows)}, steps "
+                  f"{np.mean([r['steps'] for r in rows]):.0f}, max height {max(r['max_height'] for r in rows):.3f} m"
+                  if rows else "no episode finished yet")
+        print(f"{tag} env steps {n}/{budget}: {len(tally.rows)} episodes; {recent}; {1e6 * spent / max(1, n):.0f} "
+              f"us/step", file=progress, flush=True)
+
+    if model.num_timesteps < budget:
+        model.learn(total_timesteps=budget - model.num_timesteps, callback=_Checkpoints(spec["checkpoint_every"],
+                    save, report), log_interval=None, reset_num_timesteps=state is None)
+        save()  # the end state, from which a larger budget extends the run
+    report()
+    steps = model.num_timesteps
+    learn_s = elapsed()
+
+    evaluation, traj = evaluate(model, venv, spec)
+    if progress is not None:
+        print(f"{tag} evaluation: stands {evaluation['success']}, steps {evaluation['steps']}, max height "
+              f"{evaluation['max_height']:.3f} m, stage {evaluation['stage']}", file=progress, flush=True)
+
+    model_buf = io.BytesIO()
+    model.save(model_buf)
+    atomic_write_bytes(out / "episodes.csv", _csv_bytes(tally.rows))
+    atomic_write_json(out / "evaluation.json", evaluation)
+    atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
+    atomic_write_bytes(out / "model.zip", model_buf.getvalue())
+    atomic_write_bytes(out / "vecnormalize.pkl", pickle.dumps(venv, protocol=pickle.HIGHEST_PROTOCOL))
+    wall = time.perf_counter() - t0
+    total = elapsed()
+    run = {
+        "algorithm": spec["algorithm"], "reading": spec["reading"], "seed": spec["seed"],
+        "spec": spec,
+        "env_steps": steps,
+        "episodes": len(tally.rows),
+        "evaluation": evaluation,
+        "training": training_summary(tally.rows),
+        "versions": _versions(),
+        "code_revision": git_revision(),
+        "machine": _machine(),
+        "torch_threads": torch.get_num_threads(),
+        "resumed_from_env_step": None if state is None else state["num_timesteps"],
+        # How far the replayed envs were from the checkpoint's state (0: the resumed run is exact).
+        "resume_state_deviation": deviation,
+        # Every sitting together (the checkpoint carries the time spent); learning only, then all.
+        "learn_time_s": round(learn_s, 3),
+        "wall_time_s": round(total, 3),
+        "us_per_step": round(1e6 * learn_s / max(1, steps), 3),
+        "wall_time_this_sitting_s": round(wall, 3),
+    }
+    atomic_write_json(out / "run.json", run)
+    return run
+
+
+def snapshot(spec: dict, run_dir: Path, out: Path, progress=sys.stderr) -> dict:
+    """A run under way as it stands at its last checkpoint, written into another directory `out`
+    with the files of a finished run (run.json marked `interim`, so that it never passes for the
+    finished run): the episodes so far and an evaluation of the policy at the checkpoint. The run
+    itself is not touched."""
+    t0 = time.perf_counter()
+    deterministic_torch()
+    state = load_checkpoint(Path(run_dir), learning_key(spec), int(spec["env_steps"]))
+    if state is None:
+        raise FileNotFoundError(f"{run_dir}: no {CHECKPOINT} of this run's specification")
+    model, venv, tally, logs = build(spec)
+    deviation = restore(model, venv, tally, logs, state)
+    evaluation, traj = evaluate(model, venv, spec)
+    out = Path(out)
+    for name in OUTPUTS:
+        (out / name).unlink(missing_ok=True)
+    atomic_write_bytes(out / "episodes.csv", _csv_bytes(tally.rows))
+    atomic_write_json(out / "evaluation.json", evaluation)
+    atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
+    steps, learn_s = state["num_timesteps"], state["wall_s"]
+    run = {
+        "interim": True, "snapshot_of": str(run_dir),
+        "algorithm": spec["algorithm"], "reading": spec["reading"], "seed": spec["seed"], "spec": spec,
+        "env_steps": steps, "episodes": len(tally.rows), "evaluation": evaluation,
+        "training": training_summary(tally.rows), "versions": _versions(), "code_revision": git_revision(),
+        "machine": _machine(), "torch_threads": torch.get_num_threads(), "resumed_from_env_step": None,
+        "resume_state_deviation": deviation, "learn_time_s": round(learn_s, 3), "wall_time_s": round(learn_s, 3),
+        "us_per_step": round(1e6 * learn_s / max(1, steps), 3),
+        "wall_time_this_sitting_s": round(time.perf_counter() - t0, 3),
+    }
+    atomic_write_json(out / "run.json", run)
+    if progress is not None:
+        print(f"[positive_control/{spec['reading']}/seed{spec['seed']}] snapshot at env step {steps}: stands "
+              f"{evaluation['success']}, max height {evaluation['max_height']:.3f} m", file=progress, flush=True)
+    return run

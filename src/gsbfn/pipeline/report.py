@@ -1,0 +1,590 @@
+"""paper_report/README.md: the paper's numbers beside ours, the figures, the interpretation ledger.
+
+Everything here is computed from the aggregates (summary.json) of a pipeline run; only the prose
+around the numbers is fixed text.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..core import config as C
+from ..core.files import atomic_write_bytes
+from ..core.paper import PAPER, PAPER_TRIAL
+from ..core.provenance import describe
+from ..core.stats import difference_interval, fisher_two_sided, mean_interval, success_interval, verdict
+from ..run.spec import humanoid_grid
+from .baseline import baseline_section
+from .figures.maze import pick_run
+
+HUMANOID_LEDGER = [
+    ("Simulator", "ODE", None, "DART 6 through dartpy; a HOAP-1-like URDF built from one table of published figures"),
+    ("Unit of u_max = pi/36 [rad]", "'u_max = pi/36 [rad]' for joint velocities", "env.u_max_per",
+     {"control_step": "rad per 0.01 s control step: joint speeds up to 8.7 rad/s",
+      "second": "rad/s: too slow to rise from the chair within 10 s"}),
+    ("Actuation", "not stated (ODE)", "env.actuation",
+     {"servo": "DART SERVO: velocity tracking within the torque limits", "velocity": "DART VELOCITY: unlimited torque"}),
+    ("Torque limits", "not stated", "env.torque_limit",
+     "a small-robot servo class (about 3.7 N m at stall), above the ~2.3 N m static knee load of a deep squat; a "
+     "scripted motion stands the model up within them (tests)"),
+    ("Reward, Eq. (17)", "20|(l_stand - y)/(l_stand - l_down)| during the trial, 20|t_total - t| on failure, both "
+     "printed non-negative", "env.reward_reading",
+     {"penalty": "both negated: r <= 0, 0 when upright, a large penalty for falling early",
+      "as_printed": "the printed signs"}),
+    ("Time unit of the running reward, Eq. (17)", "r(t) per control step, with Δt = 0.01 s written into Eq. (2)",
+     "env.reward_scale",
+     {"per_step": "as printed: the term is one control step's reward, so sitting through a trial costs 1000 times "
+                  "the term and far more than falling at once (returns of the three behaviours below)",
+      "rate": "a rate per second, earned x Δt per step (Doya 2000's discretization of a continuous-time reward)"}),
+    ("Weight of the failure term, Eq. (17)", "20|t_total - t| on failure, the same factor 20 as the running term",
+     "env.failure_weight",
+     "as printed. The printed term equals lying at l_down for the rest of the trial only when the running term is a "
+     "rate; per step, that equivalence needs a weight of 1/Δt = 100"),
+    ("Time unit of gamma (and lambda)", "gamma = 0.9, lambda = 0.6 with Δt = 0.01 s, no unit given",
+     "agent.gamma_per",
+     {"control_step": "as printed, per 0.01 s step: a horizon of about 0.1 s, while a stand-up takes 1-2 s",
+      "second": "per second of task time (0.9^Δt per step), as the continuous-time actor-critic (Doya 2000) "
+                "discounts"}),
+    ("Allocation test, Eq. (10)", "max_i a_i(s(t)) < a_min, a_i the radial activation of Eq. (9)",
+     "network.allocation_test",
+     {"a": "as printed, on a_i", "b": "on the normalized b_i (Eq. 8): a lone unit has b = 1 everywhere, so each "
+                                      "network stops at one unit"}),
+    ("M for an 8-D state", "M = diag(2.0, 0.57, 2.0, 0.57, 2.0, 0.57): six entries", "network.shape",
+     "the pitch pair (theta_P, its rate) takes the joints' widths (2.0, 0.57): angles in rad, rates in rad/s alike"),
+    ("Fall", "'the robot fell down'", None,
+     "a body other than the feet touches the floor, or the breast drops below l_down"),
+    ("Success (stands)", "'stood up while maintaining its balance'", "env.success_tol",
+     "not fallen at t_total, breast within this many metres of l_stand, both feet on the floor"),
+    ("Fig. 10 stages", "i) falls backward, ii) stands up but falls forward, iii) stands and keeps balance", "env.rise_height",
+     "i) fell with the trunk pitched back; ii) the breast rose to this height [m], then fell pitched forward; "
+     "iii) success"),
+    ("Physics step", "not stated", "env.physics_dt", "2 ms: stable (sitting drifts < 1e-8 m in 10 s), 40 % cheaper than 1 ms"),
+    ("Exploration noise", "not stated", "agent.noise",
+     "white Gaussian inside g; sigma 0.1, not the maze's 1.0: at 1.0 the 8-D networks grew ~80 units per trial "
+     "(2,500 after 30 trials), at 0.3 ~20; the paper reports 72 units at trial 2922"),
+    ("'Learning succeeded'", "'learning with both AE-GSBFN and A-GSBFN succeeded'", "success.criterion",
+     {"greedy_rollout": "after training, the policy without noise stands at t_total",
+      "final_trial": "the last training trial stood", "last_tenth": "at least half of the last 10 % of trials stood"}),
+    ("Box of the 8-D grid count (baseline)", "'grid or incremental allocation method[s] ... may cause the curse "
+     "of dimensionality' (abstract); no count given", "baseline.humanoid_box",
+     "joint angles within the model's joint limits (the reachable range); rates within the commanded joint speed "
+     "u_max/dt, which the servos track; the trunk's rate too, though with the feet flat it can reach three times that "
+     "(so the count is a lower bound); trunk pitch within ±π/2, beyond which the robot lies on the floor"),
+]
+
+# One row per ambiguity: (topic, what the paper says, config key under maze., how to describe a value)
+LEDGER = [
+    ("Reward sign, Eq. (14)", "r = sqrt((G_x-s_x)^2+(G_y-s_y)^2), yet 'it is desirable that the value is large'",
+     "env.reward_sign", {"negative": "r = -distance: larger is better, as the text says",
+                         "as_printed": "r = +distance, as printed"}),
+    ("Reward timing", "r(t) 'received' after the action", None,
+     "r(t) is the distance at the state s(t+1) the action led to"),
+    ("Exploration noise n_j(t), Eq. (1)", "a 'noise function', no model or size given", "agent.noise",
+     "white Gaussian added inside g, where Eq. (1) puts n_j; sigma = 1 spreads u over most of its range"),
+    ("Actor's h(t) with two outputs, Eq. (10)", "h(t) = delta(t) n_j(t)", None,
+     "|h| = |delta| max_j |n_j|: a unit is added when any output's |h_j| exceeds delta_max"),
+    ("Elimination rule, Def. 3.2 vs abstract", "Def. 3.2: 'b_i is eliminated if' Eq. (13); abstract: "
+     "'eliminates a basis function which affects the state most'", "network.elimination_rule",
+     {"most_active": "of the units meeting Eq. (13), the one with the largest a_i(s(t)) is removed, one per step",
+      "all": "every unit meeting Eq. (13) is removed"}),
+    ("Initial eta", "'eta is initialized at 0, when a basis function is eliminated'; no start value",
+     "network.eta_initial", {"open": "eta starts past T_add, so the empty networks can allocate at once",
+                             "closed": "eta starts at 0: no unit for the first T_add steps"}),
+    ("Unit age tau_i and eta", "'existing time' and 'additional control time'", None,
+     "both count control steps and run on across trials"),
+    ("Traces at trial start", "not stated", "agent.reset_activation_trace",
+     {True: "e_i = 0 and eps_i = 0 at each trial start", False: "e_i = 0; eps_i carries over"}),
+    ("Order within a step", "not stated", None,
+     "TD error, actor and critic updates, then eps/tau/eta and elimination, then allocation at s(t)"),
+    ("V at the goal", "not stated", "agent.goal_value",
+     {"zero": "V = 0 after G is reached (the trial ends); a 600-step time-out bootstraps V(s(t+1))",
+      "bootstrap": "the critic's V is used at G too"}),
+    ("Walls", "a 'continuous two-dimensional maze'", "env.wall_contact",
+     {"stop": "a move that would cross a wall ends just in front of it",
+      "slide": "the rest of the move continues along the wall"}),
+    ("Maze layout (Fig. 3 lost)", "S, G, walls shown only in the lost picture", "layout",
+     "S below a shallow U-shaped pocket, G above it: descending the distance ends at the pocket's bar (the local "
+     "minimum); shallow, because with gamma = 0.9 and r = -distance a deep pocket makes staying in it the "
+     "discounted optimum (both methods then fail; see the sensitivity target). The 7 x 7 scale makes a_min = 0.4 and "
+     "M = 4 give unit counts of the paper's order, so our counts are no independent evidence"),
+    ("Number of trials", "not stated", "trials", "A-GSBFN's mean curves flatten by about trial 100, AE-GSBFN's by about 700"),
+    ("'Achieved G' (18/20 vs 9/20)", "'AE-GSBFN achieved G 18 times for 20 repetitions'", "success.criterion",
+     {"greedy_rollout": "after training, the policy without noise reaches G from S within the step limit",
+      "final_trial": "the last training trial reached G",
+      "last_tenth": "G reached in at least half of the last 10 % of the trials"}),
+    ("Resolution of the grid baseline", "'prepare and allocate basis functions in advance ... If dimensionality "
+     "increases, these approaches easily break down' (Sec. 1); no grid given", None,
+     "units at the midpoints of a regular grid over the whole arena, spaced so that every state has max_i a_i(s) >= "
+     "a_min (A-GSBFN's coverage, Eq. 10), the budget split equally over the dimensions (the fewest units for a "
+     "large box); walls ignored; zero weights; a_min = 0 inside the learner so that Eq. (10) never fires"),
+]
+
+# Ledger keys outside a task's section (read from the top level of the configuration).
+ROOT_SECTIONS = ("baseline",)
+SUCCESS_CRITERIA = ("greedy_rollout", "final_trial", "last_tenth")
+
+
+def _cell(text: str) -> str:
+    """Table-cell text: a '|' inside it would end the cell."""
+    return str(text).replace("|", "\\|")
+
+
+def _get(d: dict, dotted: str):
+    for part in dotted.split("."):
+        d = d[part]
+    return d
+
+
+def _fmt_value(v) -> str:
+    if isinstance(v, dict):
+        return ", ".join(f"{k}={_fmt_value(x)}" for k, x in v.items())
+    if isinstance(v, list) and v and isinstance(v[0], list):
+        return "; ".join("(" + ", ".join(f"{x:g}" for x in w) + ")" for w in v)
+    return json.dumps(v) if not isinstance(v, str) else v
+
+
+def _ms(x) -> str:
+    x = np.asarray(x, dtype=float)
+    return f"{x.mean():.1f} ± {x.std(ddof=1) if len(x) > 1 else 0.0:.1f}"
+
+
+VERDICT_RULE = (
+    "Verdicts, one rule for every row: a comparison of AE with A is **reproduced** when the paper's direction "
+    "holds and the 95 % interval of the difference AE − A (bootstrap over runs; for success counts, Fisher's "
+    "exact test at p < 0.05) excludes no difference; **partly** when the direction holds but the interval "
+    "includes 0 (p ≥ 0.05); **not reproduced** otherwise. A number that depends on a choice the paper leaves "
+    "open (e.g. the arena's size for basis counts) is **not comparable**. Success intervals are 95 % Wilson "
+    "intervals.")
+
+
+def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: list, paper_counts=None) -> list[str]:
+    """The claims rows comparing AE with A: success counts with Wilson intervals and Fisher's
+    test (when the paper compares them: paper_counts), then one row per (claim, paper, key,
+    description, larger_is_better) difference."""
+    L = ["| claim (paper) | paper | ours (95 % interval) | AE − A (95 % interval) or test | verdict |",
+         "|---|---|---|---|---|"]
+    if set(have) != {"a", "ae"}:
+        return L
+    k = {x: sum(m[x]["success"]) for x in have}
+    ci = {x: success_interval(k[x], runs[x]) for x in have}
+    p = fisher_two_sided(k["ae"], runs["ae"], k["a"], runs["a"])
+    n = paper_counts["runs"] if paper_counts else 0
+    paper = (f"AE {paper_counts['ae']}/{n}, A {paper_counts['a']}/{n} (Fisher p = "
+             f"{fisher_two_sided(paper_counts['ae'], n, paper_counts['a'], n):.4f})") if paper_counts else ""
+    if k["ae"] / runs["ae"] > k["a"] / runs["a"]:
+        v = "reproduced" if p < 0.05 else "partly"
+    else:
+        v = "not reproduced"
+    if paper_counts:
+        L.append(f"| AE-GSBFN: {what} more often than A-GSBFN (criterion `{crit}`) | {paper} | "
+                 f"AE {k['ae']}/{runs['ae']} [{ci['ae'].low:.2f}, {ci['ae'].high:.2f}], "
+                 f"A {k['a']}/{runs['a']} [{ci['a'].low:.2f}, {ci['a'].high:.2f}] | Fisher p = {p:.4f} | **{v}** |")
+    for i, (claim, paper, key, desc, larger_better) in enumerate(diffs):
+        ae, a = m["ae"][key], m["a"][key]
+        d = difference_interval(ae, a, seed=i)
+        L.append(f"| {claim} | {paper} | {desc}: AE {mean_interval(ae, seed=i).fmt()}, "
+                 f"A {mean_interval(a, seed=i).fmt()} | {d.fmt()} | **{verdict(larger_better, d)}** |")
+    return L
+
+
+def success_readings(m: dict, have: list, runs: dict) -> list[str]:
+    """Successes of each method by each reading of 'success' (the criterion choice)."""
+    L = ["| method | greedy rollout after training | final training trial | ≥ half of last tenth | "
+         "success rate over last tenth, mean |", "|---|---|---|---|---|"]
+    for x in have:
+        e = m[x]
+        L.append(f"| {x.upper()}-GSBFN | {sum(e['success_greedy_rollout'])}/{runs[x]} | "
+                 f"{sum(e['success_final_trial'])}/{runs[x]} | {sum(e['success_last_tenth'])}/{runs[x]} | "
+                 f"{np.mean(e['success_rate_last_tenth']):.2f} |")
+    return L
+
+
+def figure_links(fig_rel: str, figures: tuple) -> list[str]:
+    L = []
+    for name, cap in figures:
+        L += [f"![{cap}]({fig_rel}/{name}.png)", ""]
+    return L
+
+
+def _wilson(k: int, n: int) -> str:
+    e = success_interval(k, n)
+    return f"[{e.low:.2f}, {e.high:.2f}]"
+
+
+def maze_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:
+    m = s["methods"]
+    have = [k for k in ("ae", "a") if k in m]
+    L = []
+    runs = {k: len(m[k]["seeds"]) for k in have}
+    crit = m[have[0]]["criterion"]
+    L.append("## Maze (Sec. 4.1)")
+    L.append("")
+    L.append(f"{', '.join(f'{runs[k]} runs of {k.upper()}-GSBFN' for k in have)}, "
+             f"{m[have[0]]['trials']} trials each, layout '{cfg['maze']['layout']['name']}' (Fig. 3 below).")
+    L.append("")
+    L.append("### Claims")
+    L.append("")
+    L.append(VERDICT_RULE)
+    L.append("")
+    L += claims_table(m, have, runs, crit, "G reached", [
+        ("Fig. 4: AE-GSBFN obtains more reward", "AE curve above A", "mean_return_last_tenth",
+         "reward per trial, mean over the last tenth of trials", True),
+        ("Fig. 5: AE-GSBFN travels from S to G in fewer steps", "AE curve below A", "mean_steps_last_tenth",
+         "steps per trial, mean over the last tenth", False),
+        ("AE-GSBFN learns with fewer basis functions (Sec. 1, 5)", "Figs. 6-7: actor 243 vs 270", "n_actor",
+         "actor units after the last trial", False),
+    ], PAPER["maze_success"])
+    L.append("")
+    L.append("Success of every run by each reading of 'achieved G' (the headline uses "
+             f"`maze.success.criterion: {crit}`):")
+    L.append("")
+    L += success_readings(m, have, runs)
+    L.append("")
+    L.append("### Basis functions")
+    L.append("")
+    L.append("| method | paper (Figs. 6-7, one successful run) actor / critic | ours, run of Figs. 6-7 | "
+             "ours, all runs (mean ± s.d.) actor / critic | eliminations per run (actor / critic) |")
+    L.append("|---|---|---|---|---|")
+    for x in have:
+        e = m[x]
+        d, ok = pick_run(s, x)
+        i = [str(Path(r)) for r in e["run_dirs"]].index(str(d))
+        pa, pc = PAPER["maze_fig_counts"][x]
+        shown = f"{e['n_actor'][i]} / {e['n_critic'][i]} (seed {e['seeds'][i]}{'' if ok else ', not successful'})"
+        L.append(f"| {x.upper()}-GSBFN | {pa} / {pc} | {shown} | {_ms(e['n_actor'])} / {_ms(e['n_critic'])} | "
+                 f"{_ms(e['eliminations_actor'])} / {_ms(e['eliminations_critic'])} |")
+    L.append("")
+    L.append("The arena's scale is our choice (the paper gives none), and the count of units grows with the area "
+             "the agent visits, so these counts say more about that choice than about the method.")
+    L.append("")
+    L.append("### Figures")
+    L.append("")
+    L += figure_links(fig_rel, (("fig3_maze", "Fig. 3: the maze"), ("fig4_reward", "Fig. 4: reward per trial"),
+                                ("fig5_steps", "Fig. 5: steps per trial"),
+                                ("fig6_bases_ae", "Fig. 6: basis functions, AE-GSBFN"),
+                                ("fig7_bases_a", "Fig. 7: basis functions, A-GSBFN")))
+    L.append("### Every run")
+    L.append("")
+    L.append("| method | seed | success | greedy | final trial | success rate, last tenth | actor | critic | "
+             "wall time (s) | µs/step |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
+    for x in have:
+        e = m[x]
+        for i, seed in enumerate(e["seeds"]):
+            L.append(f"| {x} | {seed} | {'yes' if e['success'][i] else 'no'} | "
+                     f"{'yes' if e['success_greedy_rollout'][i] else 'no'} | "
+                     f"{'yes' if e['success_final_trial'][i] else 'no'} | {e['success_rate_last_tenth'][i]:.2f} | "
+                     f"{e['n_actor'][i]} | {e['n_critic'][i]} | {_timing(e, i)} |")
+    L.append("")
+    return L
+
+
+def _timing(e: dict, i: int) -> str:
+    """Run i's wall time (every sitting of a resumed run) and µs per step; "—" where a run was
+    resumed from a checkpoint that did not keep the earlier sittings' time."""
+    w, us = e["wall_time_s"][i], e["us_per_step"][i]
+    return "— | —" if w is None else f"{w:.1f} | {us:.1f}"
+
+
+def _flat_keys(d: dict, prefix: str = "") -> list[str]:
+    out = []
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        out += _flat_keys(v, key + ".") if isinstance(v, dict) else [key]
+    return out
+
+
+def ledger_variants(cfg: dict, task: str, key: str) -> list[dict]:
+    """The sensitivity variants of a task that change the ledger row's key (or keys within it)."""
+    return [v for v in cfg["sensitivity"]["variants"] if v["task"] == task
+            and any(k == key or k.startswith(key + ".") for k in _flat_keys(v["set"]))]
+
+
+def _counts(m: dict) -> str:
+    return ", ".join(f"{x.upper()} {sum(m[x]['success'])}/{len(m[x]['success'])}" for x in ("ae", "a") if x in m)
+
+
+def _units(m: dict) -> str:
+    return ", ".join(f"{x.upper()} {np.mean(m[x]['n_actor']):.0f}" for x in ("ae", "a") if x in m)
+
+
+def measured_effect(cfg: dict, task: str, key: str | None, main: dict | None, variants: dict) -> str:
+    """The ledger's 'effect of the alternative (measured)' cell: each variant's successes and actor
+    units beside the main runs' (from the variant's summary.json), or a link to sensitivity.md where
+    the variant is not part of this pipeline run (the humanoid's), or the other success readings of
+    the main runs; 'not measured' where nothing measures the alternative."""
+    if key is None:
+        return "not measured"
+    if key == "success.criterion" and main is not None:
+        cur = _get(cfg[task], key)
+        return "; ".join(f"`{c}`: " + ", ".join(f"{x.upper()} {sum(main['methods'][x]['success_' + c])}/"
+                                                  f"{len(main['methods'][x]['success_' + c])}"
+                                                  for x in ("ae", "a") if x in main["methods"])
+                         for c in SUCCESS_CRITERIA if c != cur) + " (the main runs, read otherwise)"
+    found = ledger_variants(cfg, task, key) if key.split(".")[0] not in ROOT_SECTIONS else []
+    cells = ledger_map_cells(cfg, key) if task == "humanoid" else []
+    if not found and not cells:
+        return "not measured"
+    measured = [_map_link(cells)] if cells else []
+    for v in found:
+        path = variants.get(v["name"])
+        if path is None or main is None:
+            measured.append(f"`{v['name']}`: see [sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`)")
+            continue
+        m = json.loads(Path(path).read_text())["methods"]
+        measured.append(f"`{v['name']}` ({v.get('about', '')}): success {_counts(m)} (main: {_counts(main['methods'])}); "
+                        f"actor units {_units(m)} (main: {_units(main['methods'])})")
+    return "; ".join(measured)
+
+
+def ledger_map_cells(cfg: dict, key: str) -> list[str]:
+    """The humanoid map's cells that change the ledger row's key (or keys within it)."""
+    return [c["name"] for c in cfg["humanoid_map"]["cells"]
+            if any(k == key or k.startswith(key + ".") for k in _flat_keys(c["set"]))]
+
+
+def _map_link(cells: list[str]) -> str:
+    return (f"cells {', '.join(f'`{c}`' for c in cells)} of [humanoid_map.md](humanoid_map.md) "
+            "(`snakemake -j2 humanoid_map`)")
+
+
+def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | None = None) -> list[str]:
+    """The interpretation ledger; sums: task -> main summary, variants: variant name -> its summary.json
+    (the variants run by this pipeline) for the measured effect of each alternative."""
+    sums, variants = sums or {}, variants or {}
+    L = ["## Interpretation ledger", "",
+         "Where the paper is ambiguous, what we chose and where to change it (keys of config.yaml), and what the "
+         "alternative did where a sensitivity variant measures it (same seeds; success by the headline criterion, "
+         "actor units as the mean after the last trial).", ""]
+    for task, rows in (("maze", LEDGER), ("humanoid", HUMANOID_LEDGER)):
+        if task not in tasks:
+            continue
+        L += [f"### {task}", "", "| ambiguity | the paper | our choice | config key | effect of the alternative (measured) |",
+              "|---|---|---|---|---|"]
+        for topic, paper, key, desc in rows:
+            if key is None:
+                choice, keytxt = desc, "(fixed)"
+            else:
+                root = key.split(".")[0] in ROOT_SECTIONS
+                value = _get(cfg if root else cfg[task], key)
+                if isinstance(desc, dict):
+                    choice = f"`{_fmt_value(value)}`: {desc.get(value, '')}"
+                else:
+                    choice = f"`{_fmt_value(value)}`" + (f": {desc}" if desc else "")
+                keytxt = f"`{key}`" if root else f"`{task}.{key}`"
+            effect = measured_effect(cfg, task, key, sums.get(task), variants)
+            L.append("| " + " | ".join(_cell(x) for x in (topic, paper, choice, keytxt, effect)) + " |")
+        L.append("")
+    return L
+
+
+def _stage_cell(firsts: list) -> str:
+    seen = [f for f in firsts if f is not None]
+    if not seen:
+        return "never"
+    return f"{len(seen)}/{len(firsts)} runs; first at trial {min(seen)}, median {int(np.median(seen))}"
+
+
+def _num(x: float) -> str:
+    """A return for a table: whole numbers with thousands separators from 1,000 on, else 4 digits."""
+    return f"{x:,.0f}" if abs(x) >= 1000 else f"{x:.4g}"
+
+
+def behaviours_table(rows: list[tuple[str, str, dict]]) -> list[str]:
+    """The returns of sitting, falling at once and the scripted stand-up under each reading;
+    rows: (name, what changes, the reading's behaviours.json)."""
+    L = ["| reading | what changes | γ per step | sit: return (discounted) | fall at once: return (discounted), "
+         "steps | scripted stand-up: return (discounted) | first by the discounted return | first over a whole "
+         "trial | r of the first step of sitting |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, what, b in rows:
+        d = b["behaviours"]
+        whole = max(d, key=lambda k: d[k]["return"])
+        L.append(f"| {name} | {what} | {b['gamma_per_step']:.5g} | {_num(d['sit']['return'])} ({_num(d['sit']['discounted'])}) | "
+                 f"{_num(d['fall']['return'])} ({_num(d['fall']['discounted'])}), {d['fall']['steps']} | "
+                 f"{_num(d['stand']['return'])} ({_num(d['stand']['discounted'])}) | **{b['best_discounted']}** | "
+                 f"{whole} | {b['sit_first_reward']:.3g} |")
+    return L
+
+
+BEHAVIOUR_NAMES = {"sit": "sitting still", "fall": "falling at once", "stand": "standing up"}
+
+
+def behaviours_verdict(b: dict) -> str:
+    """What a reading's behaviours.json says a return-maximizing learner should do, in words:
+    which behaviour the discounted return puts first (by how much, if standing), and whether
+    over a whole trial standing up earns less than falling or sitting."""
+    d = b["behaviours"]
+    disc = {k: d[k]["discounted"] for k in d}
+    whole = {k: d[k]["return"] for k in d}
+    best = b["best_discounted"]
+    if best != "stand":
+        out = (f"By the discounted return, {BEHAVIOUR_NAMES[best]} ({_num(disc[best])}) beats standing up "
+               f"({_num(disc['stand'])}): a learner of this objective has no reason to stand.")
+    else:
+        runner = max((k for k in disc if k != "stand"), key=disc.get)
+        margin = (disc["stand"] - disc[runner]) / abs(disc[runner])
+        out = f"By the discounted return, standing up is first, {margin:.1%} above {BEHAVIOUR_NAMES[runner]}."
+    best_whole = max(whole, key=whole.get)
+    if best_whole != "stand":
+        out += (f" Over a whole trial (undiscounted), {BEHAVIOUR_NAMES[best_whole]} ({_num(whole[best_whole])}) earns "
+                f"more than standing up ({_num(whole['stand'])})"
+                + (": the behaviour the paper reports is worse than the one it calls a failure." if best_whole == "fall"
+                   else "."))
+    return out
+
+
+BEHAVIOURS_TEXT = (
+    "What the reading makes optimal: the returns of three scripted behaviours from the sitting start "
+    "(undiscounted, and discounted from t = 0 with the reading's γ per control step): sitting still for the whole "
+    "trial; opening the hips at full speed, which throws the robot backward off the chair within a quarter of a "
+    "second (falling at once); and the scripted open-loop stand-up of the tests (up by 1.9 s, then held: a "
+    "success). A learner that maximizes the discounted return has no reason to stand where standing is not first.")
+
+
+def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (Sec. 4.2)", level: int = 2,
+                     figures: bool = True, behaviours: dict | None = None, reading: str = "main (config.yaml)") -> list[str]:
+    """The humanoid's claims, stages and runs from a summary (the main runs, or a reading of the
+    humanoid map at the paper's protocol: another title, a deeper heading level, no figures), and
+    what the reading makes optimal (behaviours: its behaviours.json)."""
+    m = s["methods"]
+    have = [k for k in ("ae", "a") if k in m]
+    runs = {k: len(m[k]["seeds"]) for k in have}
+    trials = m[have[0]]["trials"]
+    crit = m[have[0]]["criterion"]
+    k_paper = PAPER_TRIAL["humanoid"]
+    h, sub = "#" * level, "#" * (level + 1)
+    L = [f"{h} {title}", "",
+         f"{', '.join(f'{runs[k]} runs of {k.upper()}-GSBFN' for k in have)}, {trials} trials each "
+         f"(the paper reports trial {k_paper}).", ""]
+    if trials < k_paper:
+        L += [f"**Scale:** these runs stop at trial {trials}, before the paper's trial {k_paper}; counts 'at trial "
+              f"{k_paper}' below are at the last trial instead.", ""]
+    L += [f"{sub} Claims", "", "The verdict rule is the one stated for the maze.", ""]
+    L += claims_table(m, have, runs, crit, "stands up", [
+        ("Fig. 11: AE-GSBFN needs fewer basis functions than A-GSBFN", "AE below A", "n_actor",
+         "actor units after the last trial", False),
+    ])
+    k = {x: sum(m[x]["success"]) for x in have}
+    both = all(k[x] > 0 for x in have)
+    L.append(f"| Both methods learn to stand up (criterion `{crit}`) | both succeeded | "
+             + ", ".join(f"{x.upper()} {k[x]}/{runs[x]} {_wilson(k[x], runs[x])}" for x in have) + " | | "
+             + f"**{'reproduced' if both else ('not reproduced' + (f' within {trials} trials' if trials < k_paper else ''))}** |")
+
+    def at_paper(x, net):
+        vals = [v for v in (m[x].get(f"n_{net}_at_paper_trial") or []) if v is not None]
+        return vals if vals else m[x][f"n_{net}"]
+
+    for x in have:
+        a, c = at_paper(x, "actor"), at_paper(x, "critic")
+        pa, pc = PAPER["humanoid_counts"]
+        L.append(f"| Basis functions at trial {k_paper} ({x.upper()}-GSBFN) | actor {pa}, critic {pc} | "
+                 f"actor {mean_interval(a).fmt()}, critic {mean_interval(c).fmt()} | | **not comparable**: "
+                 f"{'the runs stop before that trial; ' if trials < k_paper else ''}the count follows the exploration "
+                 f"noise, which the paper does not give |")
+    L += ["", "Success by each reading:", ""] + success_readings(m, have, runs)
+    if behaviours is not None:
+        L += ["", BEHAVIOURS_TEXT, ""] + behaviours_table([(reading, "—", behaviours)])
+        L += ["", behaviours_verdict(behaviours)]
+    L += ["", "The stages of Fig. 10 in our training histories (first trial at which each appears):", "",
+          "| method | i) falls backward | ii) stands up, falls forward | iii) stands and keeps balance |",
+          "|---|---|---|---|"]
+    for x in have:
+        f = m[x].get("first_stage_trial", {})
+        L.append(f"| {x.upper()}-GSBFN | " + " | ".join(_stage_cell(f.get(str(st), [])) for st in (1, 2, 3)) + " |")
+    if figures:
+        L += ["", f"{sub} Figures", ""]
+        L += figure_links(fig_rel, (("fig8_standup", "Fig. 8: learned motion"), ("fig9_model", "Fig. 9: the model"),
+                                    ("fig10_stages", "Fig. 10: learning results"),
+                                    ("fig11_bases", "Fig. 11: basis functions")))
+    else:
+        L.append("")
+    L += [f"{sub} Every run", "", "| method | seed | success | actor | critic | wall time (s) | µs/step |",
+          "|---|---|---|---|---|---|---|"]
+    for x in have:
+        e = m[x]
+        for i, seed in enumerate(e["seeds"]):
+            L.append(f"| {x} | {seed} | {'yes' if e['success'][i] else 'no'} | {e['n_actor'][i]} | {e['n_critic'][i]} | "
+                     f"{_timing(e, i)} |")
+    L.append("")
+    return L
+
+
+def _seed_span(seeds: list[int]) -> str:
+    return f"{seeds[0]}-{seeds[-1]} ({len(seeds)})" if len(seeds) > 1 else f"{seeds[0]} (1)"
+
+
+def in_short(sums: dict) -> list[str]:
+    """The headline numbers in a sentence each, computed like the tables below."""
+    L = ["## In short", ""]
+    for task, what, paper in (("maze", "reached G", "the paper: AE 18/20, A 9/20"),
+                              ("humanoid", "stood up", "the paper: both methods succeeded")):
+        if task not in sums or set(sums[task]["methods"]) != {"a", "ae"}:
+            continue
+        m = sums[task]["methods"]
+        k = {x: sum(m[x]["success"]) for x in m}
+        n = {x: len(m[x]["success"]) for x in m}
+        p = fisher_two_sided(k["ae"], n["ae"], k["a"], n["a"])
+        units = {x: float(np.mean(m[x]["n_actor"])) for x in m}
+        L.append(f"- **{task}** ({m['ae']['trials']} trials per run): AE-GSBFN {what} in {k['ae']}/{n['ae']} runs, "
+                 f"A-GSBFN in {k['a']}/{n['a']} (Fisher p = {p:.3f}; {paper}); the actor ends with "
+                 f"{units['ae']:.0f} units under AE-GSBFN and {units['a']:.0f} under A-GSBFN.")
+    L.append("")
+    return L
+
+
+def _grid_count(cfg: dict) -> int:
+    return humanoid_grid(cfg).count
+
+
+def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml",
+                 baseline: Path | None = None, variants: dict | None = None, behaviours: Path | None = None):
+    """paper_report/README.md. baseline: the grid runs' summary.json (the baseline section);
+    variants: sensitivity variant name -> summary.json, for the ledger's measured effects;
+    behaviours: the humanoid's behaviours.json (what the main reading makes optimal)."""
+    out = Path(out)
+    fig_rel = os.path.relpath(Path(figures_dir), out.parent)
+    sums = {json.loads(Path(p).read_text())["task"]: json.loads(Path(p).read_text()) for p in summaries}
+    cfg_text = C.canonical(cfg)
+    revs = "; ".join(f"{task}: " + ", ".join(f"`{r}`" for r in s.get("code_revisions", ["unknown"]))
+                     for task, s in sorted(sums.items()))
+    L = ["# Replication report: AE-GSBFN vs A-GSBFN (Iida et al.)", "",
+         "Generated by the pipeline (`snakemake -j2`) from the runs it trained; do not edit by hand.", "",
+         f"- Code revision that trained the runs: {revs}",
+         "- Environment of the runs: " + "; ".join(f"{task}: " + " / ".join(
+             describe(e) for e in s.get("environments", [{}])) for task, s in sorted(sums.items())),
+         f"- Runs: " + "; ".join(f"{t}: " + ", ".join(f"{m} seeds {_seed_span(e['seeds'])}" for m, e in
+                                                     sorted(s["methods"].items())) for t, s in sorted(sums.items())),
+         f"- Configuration: `{cfg_name}` (sha256 of the resolved task configuration "
+         f"`{hashlib.sha256(cfg_text.encode()).hexdigest()[:16]}`); its values are in the ledger below", ""]
+    L += in_short(sums)
+    if baseline is not None and "maze" in sums:
+        g = json.loads(Path(baseline).read_text())["methods"]["grid"]
+        L[-1:-1] = [f"- **fixed grid** (maze, the grid allocation the paper argues against): G reached in "
+                    f"{sum(g['success'])}/{len(g['success'])} runs with {int(np.mean(g['n_actor']))} units per network, "
+                    "placed before training; the humanoid's 8-D state would need "
+                    f"{_grid_count(cfg):,} at the same resolution (baseline section)."]
+    if "maze" in sums:
+        L += maze_section(cfg, sums["maze"], fig_rel)
+        if baseline is not None:
+            L += baseline_section(cfg, sums["maze"], json.loads(Path(baseline).read_text()), fig_rel)
+    if "humanoid" in sums:
+        L += humanoid_section(cfg, sums["humanoid"], fig_rel,
+                              behaviours=None if behaviours is None else json.loads(Path(behaviours).read_text()))
+    L += ["## Sensitivity", "",
+          "How each verdict depends on the readings in the ledger below: [sensitivity.md](sensitivity.md), written by "
+          "`snakemake -j2 sensitivity` (every alternative trained on the same seeds); where in the elimination "
+          "parameters AE-GSBFN could beat A-GSBFN: [claim_map.md](claim_map.md) (`snakemake -j2 claim_map`). "
+          "The humanoid under other readings of Sec. 4.2 (the unit of γ, the reward's time unit, the failure term's "
+          "weight, the noise, u_max's unit, the allocation test, M's pitch pair, the torque limits), what each "
+          "reading makes optimal and where the units go: [humanoid_map.md](humanoid_map.md) (`snakemake -j2 "
+          "humanoid_map`); the claims re-tested at the paper's protocol under the map's chosen readings: "
+          "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`); a deep-RL agent (PPO) on the same "
+          "environment, the positive control: [positive_control.md](positive_control.md) "
+          "(`snakemake -j2 positive_control`).", ""]
+    L += ledger_section(cfg, sums, sums, variants)
+    atomic_write_bytes(out, ("\n".join(L) + "\n").encode())

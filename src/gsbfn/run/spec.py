@@ -1,0 +1,243 @@
+"""The run spec: a validated configuration turned, once, into the typed parameters one
+(task, method, seed) run uses. Every key of a task's section becomes a value here and nowhere
+else: the network's (Eqs. 9-13), the agent's (Eqs. 1-6, with gamma and lambda per control step),
+the task's env, the exploration noise, the trial counts, the recording and the success criterion.
+The Gymnasium entry points (gsbfn/ContinuousMaze-v0, gsbfn/HumanoidStandUp-v0) are here too: they
+build an env from a partial configuration the same way."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Union
+
+import numpy as np
+
+from ..core import config as C
+from ..core.errors import ConfigError
+from ..learner.agent import AgentParams
+from ..learner.grid import CoveringGrid, covering_grid
+from ..learner.network import NetworkParams
+from ..tasks.maze import ContinuousMaze, MazeParams
+
+if TYPE_CHECKING:  # the humanoid's env imports DART, which a maze run does without
+    from ..tasks.humanoid.env import HumanoidParams, HumanoidStandUpEnv
+
+NOISE_MODELS = ("gaussian", "lowpass")
+SUCCESS_KEYS = {"greedy_rollout": "success_greedy_rollout", "final_trial": "success_final_trial",
+                "last_tenth": "success_last_tenth"}
+"""The success criteria (task.success.criterion) and the run summary's entry each one reads."""
+
+
+@dataclass(frozen=True)
+class NoiseSpec:
+    """n_j(t) of Eq. (1): white N(0, sigma^2) per step, or first-order low-pass filtered with the
+    same stationary sigma (n(t) = rho n(t-1) + sqrt(1 - rho^2) sigma xi(t))."""
+
+    model: str
+    sigma: float
+    rho: float
+
+    def __post_init__(self):
+        if self.model not in NOISE_MODELS:
+            raise ConfigError(f"agent.noise.model: {self.model!r}; allowed: {', '.join(NOISE_MODELS)}")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything one training run reads from the configuration, typed."""
+
+    task: str
+    method: str
+    seed: int
+    trials: int
+    checkpoint_every: int
+    progress_every: int
+    backend: str  # numpy | numba | numba-full (the learner's, and the maze trial's, implementation)
+    env: Union[MazeParams, "HumanoidParams"]
+    u_max: tuple[float, ...]  # u_j^max of Eq. (1), one per action dimension
+    dt: float  # the control step Delta t [s] (the maze: 1 step)
+    network: NetworkParams  # the same for the actor and the critic
+    agent: AgentParams
+    noise: NoiseSpec
+    path_every: int  # a trial's motion is kept every this many trials (and see run/train.py)
+    frame_stride: int  # of a kept motion, every this many steps
+    success_criterion: str  # a key of SUCCESS_KEYS
+    rise_height: float | None  # the humanoid's Fig. 10 stage ii height [m]; None for the maze
+    grid: CoveringGrid | None  # method 'grid': the units placed before training
+    section: dict  # the task's validated section as written (resume key, run.json)
+
+
+def run_spec(cfg: dict, task: str, method: str, seed: int, trials: int | None = None,
+             checkpoint_every: int | None = None) -> RunSpec:
+    """The spec of one run from a resolved configuration (core.config.resolve); trials and
+    checkpoint_every override the section's."""
+    if task not in C.TASKS:
+        raise ConfigError(f"task {task!r}; allowed: {', '.join(C.TASKS)}")
+    if method not in C.METHODS:
+        raise ConfigError(f"method {method!r}; allowed: {', '.join(C.METHODS)}")
+    tc = cfg[task]
+    if task == "maze":
+        env = maze_params(tc)
+        u_max = (env.u_max, env.u_max)
+    else:
+        env = humanoid_params(tc)
+        u_max = (env.u_max,) * 3
+    dt = task_dt(tc)
+    grid = None
+    if method == "grid":
+        if task not in C.GRID_TASKS:
+            raise ConfigError(f"method 'grid' is defined for the {', '.join(C.GRID_TASKS)} only: the {task}'s "
+                              f"grid would need {humanoid_grid(cfg).count:,} units (baseline.humanoid_box)")
+        grid = maze_grid(tc)
+    noise = tc["agent"]["noise"]
+    rec = tc["recording"]
+    return RunSpec(
+        task=task, method=method, seed=int(seed),
+        trials=int(trials if trials is not None else tc["trials"]),
+        checkpoint_every=int(checkpoint_every if checkpoint_every is not None else tc["checkpoint_every"]),
+        progress_every=int(tc["progress_every"]),
+        backend=tc.get("backend", "numpy"),
+        env=env, u_max=tuple(float(v) for v in u_max), dt=dt,
+        network=network_params(tc, method, dt),
+        agent=agent_params(tc, u_max),
+        noise=NoiseSpec(noise["model"], float(noise["sigma"]), float(noise["correlation"])),
+        path_every=int(rec["path_every"]), frame_stride=int(rec.get("frame_stride", 1)),
+        success_criterion=tc["success"]["criterion"],
+        rise_height=float(tc["env"]["rise_height"]) if task == "humanoid" else None,
+        grid=grid, section=tc,
+    )
+
+
+# ---------------------------------------------------------------------- a section's parts, typed
+def task_dt(task_cfg: dict) -> float:
+    """Delta t of a task's section: the control step [s] (humanoid) or 1 step (maze)."""
+    return float(task_cfg["env"]["dt"])
+
+
+def per_step(value: float, per: str, dt: float) -> float:
+    """A decay factor given per control step or per second, as the factor of one control step
+    of dt seconds: value, or value^dt."""
+    if per == "control_step":
+        return float(value)
+    if per == "second":
+        return float(value) ** dt
+    raise ConfigError(f"time unit {per!r}; allowed: control_step, second")
+
+
+def step_discount(task_cfg: dict) -> float:
+    """gamma of Eq. (2) as the discount of one control step, under agent.gamma_per."""
+    a = task_cfg["agent"]
+    return per_step(a["gamma"], a["gamma_per"], task_dt(task_cfg))
+
+
+def network_params(task_cfg: dict, method: str, dt: float) -> NetworkParams:
+    """The network parameters of one task and method; times converted to control steps."""
+    if method not in C.METHODS:
+        raise ConfigError(f"method {method!r}; allowed: {', '.join(C.METHODS)}")
+    n = task_cfg["network"]
+    return NetworkParams(
+        shape=tuple(float(v) for v in n["shape"]),
+        delta_max=float(n["delta_max"]),
+        # The grid baseline's units are placed before training (run/trial.py's make_agent) and must stay
+        # as they are: with a_min = 0 the allocation test of Eq. (10), max_i a_i(s) < a_min, can
+        # never hold, so neither the reference nor the compiled learner ever adds a unit, and
+        # without elimination none is removed. (The grid's spacing uses the configured a_min.)
+        a_min=0.0 if method == "grid" else float(n["a_min"]),
+        eliminate=(method == "ae"),
+        t_add=int(round(n["T_add"] / dt)),
+        kappa=float(n["kappa"]),
+        eps_max=float(n["eps_max"]),
+        t_erase=int(round(n["T_erase"] / dt)),
+        elimination_rule=n["elimination_rule"],
+        allocation_test=n["allocation_test"],
+        eta_start_open=(n["eta_initial"] == "open"),
+        initial_capacity=int(n["initial_capacity"]),
+        growth_block=int(n["growth_block"]),
+        max_units=int(n["max_units"]),
+    )
+
+
+def agent_params(task_cfg: dict, u_max: tuple[float, ...]) -> AgentParams:
+    a = task_cfg["agent"]
+    return AgentParams(
+        gamma=step_discount(task_cfg),  # Eq. (2), per control step
+        beta=float(a["beta"]),
+        alpha=float(a["alpha"]),
+        lam=per_step(a["lambda"], a["lambda_per"], task_dt(task_cfg)),  # Eq. (6), per control step
+        u_max=tuple(float(v) for v in u_max),
+        terminal_value_zero=(a["goal_value"] == "zero"),
+        reset_activation_trace=bool(a["reset_activation_trace"]),
+    )
+
+
+def maze_params(task_cfg: dict) -> MazeParams:
+    lay, env = task_cfg["layout"], task_cfg["env"]
+    return MazeParams(
+        arena=tuple(float(v) for v in lay["arena"]),
+        start=tuple(float(v) for v in lay["start"]),
+        goal=tuple(float(v) for v in lay["goal"]),
+        goal_radius=float(lay["goal_radius"]),
+        walls=tuple(tuple(float(v) for v in w) for w in lay["walls"]),
+        u_max=float(env["u_max"]),
+        dt=float(env["dt"]),
+        max_steps=int(env["max_steps"]),
+        wall_contact=env["wall_contact"],
+        reward_sign=env["reward_sign"],
+    )
+
+
+
+
+def humanoid_params(task_cfg: dict) -> HumanoidParams:
+    from ..tasks.humanoid.env import HumanoidParams  # DART: imported by the humanoid's runs only
+
+    e = task_cfg["env"]
+    return HumanoidParams(
+        dt=float(e["dt"]),
+        physics_dt=float(e["physics_dt"]),
+        t_total=float(e["t_total"]),
+        l_stand=float(e["l_stand"]),
+        l_down=float(e["l_down"]),
+        u_max=float(e["u_max"]),
+        u_max_per=e["u_max_per"],
+        reward_reading=e["reward_reading"],
+        reward_gain=float(e["reward_gain"]),
+        reward_scale=e["reward_scale"],
+        failure_weight=float(e["failure_weight"]),
+        torque_limits=tuple(float(v) for v in e["torque_limit"]),
+        actuation=e["actuation"],
+        collision_detector=e["collision_detector"],
+        success_tol=float(e["success_tol"]),
+    )
+
+
+# ---------------------------------------------------------------------- the grid baseline's grids
+def maze_grid(task_cfg: dict) -> CoveringGrid:
+    """The maze's fixed grid: the arena with the maze network's M and (configured) a_min."""
+    x0, y0, x1, y1 = task_cfg["layout"]["arena"]
+    n = task_cfg["network"]
+    return covering_grid((x0, y0), (x1, y1), n["shape"], float(n["a_min"]))
+
+
+def humanoid_grid(cfg: dict) -> CoveringGrid:
+    """The grid the humanoid's 8-D state (Eq. 15) would need over baseline.humanoid_box, with the
+    humanoid network's M and a_min (never trained: it is only counted)."""
+    box = np.asarray(cfg["baseline"]["humanoid_box"], dtype=np.float64)
+    n = cfg["humanoid"]["network"]
+    return covering_grid(box[:, 0], box[:, 1], n["shape"], float(n["a_min"]))
+
+
+# ---------------------------------------------------------------------- Gymnasium entry points
+def maze_env(config: dict | None = None) -> ContinuousMaze:
+    """The maze of the default configuration, `config` (a partial configuration of the shape of
+    config.yaml) laid over it: what gymnasium.make("gsbfn/ContinuousMaze-v0") builds. A bad value
+    raises ConfigError naming its key."""
+    return ContinuousMaze(maze_params(C.resolve(config or {})["maze"]))
+
+
+def humanoid_env(config: dict | None = None, render_mode: str | None = None) -> HumanoidStandUpEnv:
+    """The stand-up env of the default configuration, `config` laid over it: what
+    gymnasium.make("gsbfn/HumanoidStandUp-v0") builds. A bad value raises ConfigError naming its key."""
+    from ..tasks.humanoid.env import HumanoidStandUpEnv  # DART: imported by the humanoid's runs only
+
+    return HumanoidStandUpEnv(humanoid_params(C.resolve(config or {})["humanoid"]), render_mode=render_mode)

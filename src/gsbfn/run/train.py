@@ -1,0 +1,236 @@
+"""One training run: the run spec, its task and agent; trial after trial (checkpointed), then
+an evaluation, and the run's output files."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import pickle
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..core import config as C
+from ..core.files import atomic_write_bytes, atomic_write_json, npz_bytes
+from ..core.provenance import git_revision, machine, package_versions
+from ..learner.agent import ActorCritic
+from .spec import SUCCESS_KEYS, run_spec
+from .trial import (
+    NoiseSource,
+    check_networks,
+    grid_placement_events,
+    make_agent,
+    make_task,
+    trial_columns,
+    trial_runner,
+)
+
+
+def keep_motion_reason(task: str, trial: int, row: dict, seen: set, every: int) -> str | None:
+    """Why this trial's motion is kept for the recording and motions.npz (None: it is not).
+    The last trial's is added at the end of the run (see train), so that the choice does not
+    depend on the trial count and a run can be extended."""
+    reasons = []
+    if trial == 1:
+        reasons.append("first")
+    if trial % every == 0:
+        reasons.append(f"every {every}")
+    if row["success"] and "success" not in seen:
+        reasons.append("first success")
+    if task == "humanoid" and row["stage"] and f"stage{row['stage']}" not in seen:
+        reasons.append(f"first stage {row['stage']}")
+    if not reasons:
+        return None
+    seen.update({"success"} if row["success"] else set())
+    if task == "humanoid" and row["stage"]:
+        seen.add(f"stage{row['stage']}")
+    return ", ".join(reasons)
+
+
+CHECKPOINT = "checkpoint.pkl"
+OUTPUTS = ("trials.csv", "network.npz", "motions.npz", "recording.rrd", "run.json")
+
+
+@dataclass
+class History:
+    """Everything a run's output files are made of, trial by trial (checkpointed with the agent)."""
+
+    rows: list = field(default_factory=list)
+    events: list = field(default_factory=list)  # (trial, global step, network, kind, unit id, centre, detail)
+    motions: dict = field(default_factory=dict)  # trial -> (reason, path, rewards)
+    seen: set = field(default_factory=set)
+    global_step: int = 0
+    latest: tuple | None = None  # (trial, path, rewards) of the latest trial
+    # Seconds spent making the history so far, summed over the sittings of a resumed run (None:
+    # a checkpoint from before this was kept, so earlier sittings' time is unknown).
+    wall_s: float | None = 0.0
+
+
+# Keys of a task's section that do not change what is learned: a checkpoint made under other
+# values of these is still resumed (trials, so that a finished run can be extended).
+NOT_LEARNING = ("trials", "progress_every", "checkpoint_every", "recording")
+
+
+def resume_key(task: str, method: str, seed: int, cfg: dict) -> str:
+    """What identifies a run's checkpoint: the task, method, seed and the task's section."""
+    tc = {k: v for k, v in cfg[task].items() if k not in ("trials", "progress_every")}
+    return C.canonical({"task": task, "method": method, "seed": seed, "cfg": tc})
+
+
+def _learning_part(key: str) -> dict:
+    d = json.loads(key)
+    d["cfg"] = {k: v for k, v in d["cfg"].items() if k not in NOT_LEARNING}
+    return d
+
+
+def save_checkpoint(out: Path, key: str, trial: int, agent: ActorCritic, rng: np.random.Generator, hist: History):
+    state = {"key": key, "trial": trial, "agent": agent.state_dict(), "rng": rng.bit_generator.state,
+             "history": hist}
+    atomic_write_bytes(out / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def load_checkpoint(out: Path, key: str, n_trials: int) -> dict | None:
+    """The run's checkpoint, if there is one made by the same learning configuration (see
+    NOT_LEARNING) and not beyond n_trials; else None (the run starts over). Trials recorded
+    before follow the recording settings of the run that made the checkpoint."""
+    path = out / CHECKPOINT
+    if not path.exists():
+        return None
+    try:
+        state = pickle.loads(path.read_bytes())
+    except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, ImportError):
+        # unreadable (cannot happen with atomic writes, but never trust it), or made by a version
+        # of the code whose classes lived elsewhere: the run starts over
+        return None
+    try:
+        same = _learning_part(state["key"]) == _learning_part(key)
+    except (KeyError, TypeError, ValueError):
+        return None
+    if not same or state["trial"] > n_trials:
+        return None
+    return state
+
+
+def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int | None = None,
+          progress=sys.stderr, record: bool = True, checkpoint_every: int | None = None) -> dict:
+    """Train one (task, method, seed) run and write trials.csv, network.npz, motions.npz,
+    recording.rrd and run.json into `out`, all at the end and each atomically (run.json last).
+    Every `checkpoint_every` trials the whole state goes to out/checkpoint.pkl; the same command
+    run again after a kill resumes from it and gives the same files as an uninterrupted run."""
+    t0 = time.perf_counter()
+    spec = run_spec(cfg, task, method, seed, trials, checkpoint_every)
+    n_trials, every_ckpt, every_line = spec.trials, spec.checkpoint_every, spec.progress_every
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUTS:  # old outputs must not pass for this run's
+        (out / name).unlink(missing_ok=True)
+
+    tk = make_task(spec)
+    env = tk.env
+    agent = make_agent(spec, env.observation_space.shape[0])
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    noise = NoiseSource(spec.noise, env.max_episode_steps, agent.k, rng)
+    stride = spec.frame_stride
+
+    run_one = trial_runner(spec.backend)
+    key = resume_key(task, method, seed, cfg)
+    hist, start = History(), 1
+    if spec.grid is not None:
+        hist.events = grid_placement_events(agent)
+    state = load_checkpoint(out, key, n_trials)
+    if state is not None:
+        agent.load_state_dict(state["agent"])
+        rng.bit_generator.state = state["rng"]
+        hist, start = state["history"], state["trial"] + 1
+        if "wall_s" not in vars(hist):  # (the class default would read as 0 s)
+            hist.wall_s = None
+        if progress is not None:
+            print(f"[{task}/{method}/seed{seed}] resuming after trial {state['trial']} from {CHECKPOINT}",
+                  file=progress, flush=True)
+    earlier_s = hist.wall_s
+
+    for trial in range(start, n_trials + 1):
+        res = run_one(tk, agent, noise.trial(), learn=True, trial=trial)
+        check_networks(agent, trial)
+        row = {"trial": trial, "steps": res.steps, "return": res.ret, "success": int(res.success),
+               "n_actor": agent.actor.n, "n_critic": agent.critic.n, **res.counts, **tk.columns(res)}
+        hist.rows.append(row)
+        hist.events.extend((trial, hist.global_step + t, *ev) for t, *ev in res.events)
+        reason = keep_motion_reason(task, trial, row, hist.seen, spec.path_every)
+        if reason is not None:
+            hist.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
+        hist.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
+        hist.global_step += res.steps
+        if progress is not None and (trial % every_line == 0 or trial == n_trials):
+            recent = hist.rows[-every_line:]
+            rate = sum(r["success"] for r in recent) / len(recent)
+            print(f"[{task}/{method}/seed{seed}] trial {trial}/{n_trials}: steps {res.steps}, "
+                  f"success rate (last {len(recent)}) {rate:.2f}, units actor {agent.actor.n} "
+                  f"critic {agent.critic.n}", file=progress, flush=True)
+        if trial % every_ckpt == 0 or trial == n_trials:
+            if earlier_s is not None:
+                hist.wall_s = earlier_s + time.perf_counter() - t0
+            save_checkpoint(out, key, trial, agent, rng, hist)
+
+    greedy = run_one(tk, agent, None, learn=False)
+    # The last trial's motion is kept too (a copy: the checkpoint's history stays as it was).
+    motions = dict(hist.motions)
+    last, path, rewards = hist.latest
+    motions[last] = (motions[last][0] + ", last" if last in motions else "last", path, rewards)
+    rows = hist.rows
+    tenth = rows[-max(1, n_trials // 10):]
+    summary = {
+        "success_greedy_rollout": bool(greedy.success),
+        "greedy_steps": greedy.steps,
+        "greedy_return": greedy.ret,
+        "success_final_trial": bool(rows[-1]["success"]),
+        "success_rate_last_tenth": sum(r["success"] for r in tenth) / len(tenth),
+        "success_last_tenth": sum(r["success"] for r in tenth) / len(tenth) >= 0.5,
+        "n_actor": agent.actor.n,
+        "n_critic": agent.critic.n,
+        "total_steps": hist.global_step,
+    }
+    criterion = spec.success_criterion
+    summary["success"] = summary[SUCCESS_KEYS[criterion]]
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=trial_columns(task), lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
+    atomic_write_bytes(out / "trials.csv", buf.getvalue().encode())
+    atomic_write_bytes(out / "network.npz", npz_bytes({"greedy_path": greedy.path, **agent.state_dict()}))
+    kept = sorted(motions)
+    atomic_write_bytes(out / "motions.npz", npz_bytes({
+        "trials": np.array(kept, dtype=np.int64),
+        "reasons": np.array([motions[k][0] for k in kept], dtype="U64"),
+        "frame_stride": np.int64(stride),
+        "greedy": greedy.path[::stride].astype(np.float32),
+        **{f"trial{k}": motions[k][1].astype(np.float32) for k in kept},
+    }))
+    if record:
+        from .recording import write_recording  # Rerun: imported when a run is recorded
+
+        write_recording(task, method, seed, env, hist.rows, hist.events, motions, greedy, stride,
+                        out / "recording.rrd")
+
+    wall = time.perf_counter() - t0  # this sitting
+    total = None if earlier_s is None else earlier_s + wall
+    run = {
+        "task": task, "method": method, "seed": seed, "trials": n_trials,
+        "summary": summary, "success_criterion": criterion,
+        "config": cfg, "versions": package_versions(), "code_revision": git_revision(),
+        "machine": machine(),  # this sitting's CPU and SIMD levels (the numpy reference's last bits follow them)
+        "resumed_from_trial": None if state is None else state["trial"],
+        # The whole run's (every sitting's) time; us_per_step divides it by all the run's steps.
+        "wall_time_s": None if total is None else round(total, 3),
+        "us_per_step": None if total is None else round(1e6 * total / max(1, hist.global_step), 3),
+        "wall_time_this_sitting_s": round(wall, 3),
+    }
+    atomic_write_json(out / "run.json", run)
+    return run
