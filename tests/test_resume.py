@@ -72,6 +72,31 @@ def test_a_checkpoint_without_the_sittings_time_leaves_it_unknown(tmp_path, cfg)
     assert run["wall_time_s"] is None and run["us_per_step"] is None and run["wall_time_this_sitting_s"] > 0
 
 
+def test_a_checkpoint_from_before_the_package_s_floors_resumes(tmp_path, cfg, reference, monkeypatch):
+    """A checkpoint pickled when History lived in gsbfn.train (before run/) resumes, and the run
+    gives the files of an uninterrupted one."""
+    import pickle
+    import sys
+    import types
+
+    from gsbfn.run import train as T
+
+    short = C.resolve({**cfg, "maze": {**cfg["maze"], "trials": 25}})
+    train("maze", "ae", 5, tmp_path, short, progress=None)
+    state = pickle.loads((tmp_path / CHECKPOINT).read_bytes())
+    old = types.ModuleType("gsbfn.train")  # the old module, only while the pickle is written
+    monkeypatch.setitem(sys.modules, "gsbfn.train", old)
+    monkeypatch.setattr(T.History, "__module__", "gsbfn.train")
+    old.History = T.History
+    blob = pickle.dumps(state)
+    monkeypatch.undo()
+    assert b"gsbfn.train" in blob and b"gsbfn.run.train" not in blob and "gsbfn.train" not in sys.modules
+    (tmp_path / CHECKPOINT).write_bytes(blob)
+    run = train("maze", "ae", 5, tmp_path, cfg, progress=None)
+    assert run["resumed_from_trial"] == 25
+    assert same_files(tmp_path, reference)
+
+
 def test_a_checkpoint_of_another_configuration_is_not_resumed(tmp_path, cfg, reference):
     other = C.resolve({**cfg, "maze": {**cfg["maze"], "network": {"kappa": 0.5}}})
     train("maze", "ae", 5, tmp_path, other, trials=14, progress=None)

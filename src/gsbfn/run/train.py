@@ -93,6 +93,16 @@ def save_checkpoint(out: Path, key: str, trial: int, agent: ActorCritic, rng: np
     atomic_write_bytes(out / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
 
 
+# Where a checkpoint's classes lived before the package was laid out in floors: a run checkpointed
+# then resumes (its bytes are the same either way).
+MOVED_CLASSES = {("gsbfn.train", "History"): ("gsbfn.run.train", "History")}
+
+
+class _CheckpointUnpickler(pickle.Unpickler):
+    def find_class(self, module, name):
+        return super().find_class(*MOVED_CLASSES.get((module, name), (module, name)))
+
+
 def load_checkpoint(out: Path, key: str, n_trials: int) -> dict | None:
     """The run's checkpoint, if there is one made by the same learning configuration (see
     NOT_LEARNING) and not beyond n_trials; else None (the run starts over). Trials recorded
@@ -101,11 +111,9 @@ def load_checkpoint(out: Path, key: str, n_trials: int) -> dict | None:
     if not path.exists():
         return None
     try:
-        state = pickle.loads(path.read_bytes())
+        state = _CheckpointUnpickler(io.BytesIO(path.read_bytes())).load()
     except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, ImportError):
-        # unreadable (cannot happen with atomic writes, but never trust it), or made by a version
-        # of the code whose classes lived elsewhere: the run starts over
-        return None
+        return None  # unreadable (cannot happen with atomic writes, but never trust it)
     try:
         same = _learning_part(state["key"]) == _learning_part(key)
     except (KeyError, TypeError, ValueError):
