@@ -7,6 +7,7 @@ import csv
 import io
 import json
 import os
+import pickle
 import zipfile
 from pathlib import Path
 
@@ -20,6 +21,32 @@ def atomic_write_bytes(path: str | Path, data: bytes):
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_bytes(data)
     os.replace(tmp, path)
+
+
+# Where a checkpoint's classes lived before the package was laid out in floors: a run checkpointed
+# then resumes (its bytes are the same either way).
+MOVED_CLASSES = {("gsbfn.train", "History"): ("gsbfn.run.train", "History")}
+
+
+class _Unpickler(pickle.Unpickler):
+    def find_class(self, module, name):
+        return super().find_class(*MOVED_CLASSES.get((module, name), (module, name)))
+
+
+def atomic_write_pickle(path: str | Path, obj):
+    atomic_write_bytes(path, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def read_pickle(path: str | Path):
+    """A pickled checkpoint, or None when there is none or it cannot be read (cannot happen with
+    atomic writes, but never trust it); classes that moved are found where they are now."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        return _Unpickler(io.BytesIO(path.read_bytes())).load()
+    except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, ImportError):
+        return None
 
 
 def atomic_write_json(path: str | Path, obj):

@@ -6,7 +6,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import pickle
 import sys
 import time
 from dataclasses import dataclass, field
@@ -15,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import config as C
-from ..core.files import atomic_write_bytes, atomic_write_json, npz_bytes
+from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pickle, npz_bytes, read_pickle
 from ..core.provenance import git_revision, machine, package_versions
 from ..learner.agent import ActorCritic
 from .spec import SUCCESS_KEYS, run_spec
@@ -90,30 +89,16 @@ def _learning_part(key: str) -> dict:
 def save_checkpoint(out: Path, key: str, trial: int, agent: ActorCritic, rng: np.random.Generator, hist: History):
     state = {"key": key, "trial": trial, "agent": agent.state_dict(), "rng": rng.bit_generator.state,
              "history": hist}
-    atomic_write_bytes(out / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
-
-
-# Where a checkpoint's classes lived before the package was laid out in floors: a run checkpointed
-# then resumes (its bytes are the same either way).
-MOVED_CLASSES = {("gsbfn.train", "History"): ("gsbfn.run.train", "History")}
-
-
-class _CheckpointUnpickler(pickle.Unpickler):
-    def find_class(self, module, name):
-        return super().find_class(*MOVED_CLASSES.get((module, name), (module, name)))
+    atomic_write_pickle(out / CHECKPOINT, state)
 
 
 def load_checkpoint(out: Path, key: str, n_trials: int) -> dict | None:
     """The run's checkpoint, if there is one made by the same learning configuration (see
     NOT_LEARNING) and not beyond n_trials; else None (the run starts over). Trials recorded
     before follow the recording settings of the run that made the checkpoint."""
-    path = out / CHECKPOINT
-    if not path.exists():
+    state = read_pickle(out / CHECKPOINT)
+    if state is None:
         return None
-    try:
-        state = _CheckpointUnpickler(io.BytesIO(path.read_bytes())).load()
-    except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, ImportError):
-        return None  # unreadable (cannot happen with atomic writes, but never trust it)
     try:
         same = _learning_part(state["key"]) == _learning_part(key)
     except (KeyError, TypeError, ValueError):

@@ -26,7 +26,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes
+from ...core.files import atomic_write_bytes, atomic_write_json, atomic_write_pickle, npz_bytes, read_pickle
 from ...core.provenance import git_revision, package_versions
 from ...run.spec import humanoid_params
 from ...run.trial import task_env
@@ -170,19 +170,13 @@ def _state(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog],
 
 
 def save_checkpoint(out: Path, state: dict) -> None:
-    atomic_write_bytes(out / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write_pickle(out / CHECKPOINT, state)
 
 
 def load_checkpoint(out: Path, key: str, budget: int) -> dict | None:
     """The run's checkpoint if one exists for the same learning specification and not beyond the
     budget; else None (the run starts over)."""
-    path = out / CHECKPOINT
-    if not path.exists():
-        return None
-    try:
-        state = pickle.loads(path.read_bytes())
-    except (pickle.UnpicklingError, EOFError, AttributeError, ValueError, ImportError):
-        return None
+    state = read_pickle(out / CHECKPOINT)
     if not isinstance(state, dict) or state.get("key") != key or state.get("num_timesteps", budget + 1) > budget:
         return None
     return state
