@@ -1,4 +1,4 @@
-# `snakemake -j2 positive_control`: the humanoid's positive control (src/gsbfn/positive_control/):
+# `snakemake -j2 positive_control`: the humanoid's positive control (src/gsbfn/pipeline/positive_control/):
 # Stable-Baselines3's PPO on the GSBFN runs' own environment, one job per (reading, seed) of
 # config["positive_control"], then the aggregate and the report. Not part of `snakemake -j2`: it
 # needs the optional `control` extra (pip install -e '.[control]'), which the training jobs check.
