@@ -64,7 +64,6 @@ class RunSpec:
     success_criterion: str  # a key of SUCCESS_KEYS
     rise_height: float | None  # the humanoid's Fig. 10 stage ii height [m]; None for the maze
     grid: CoveringGrid | None  # method 'grid': the units placed before training
-    section: dict  # the task's validated section as written (resume key, run.json)
 
 
 def run_spec(cfg: dict, task: str, method: str, seed: int, trials: int | None = None,
@@ -73,9 +72,7 @@ def run_spec(cfg: dict, task: str, method: str, seed: int, trials: int | None = 
     checkpoint_every override the section's."""
     if task not in C.TASKS:
         raise ConfigError(f"task {task!r}; allowed: {', '.join(C.TASKS)}")
-    if method not in C.METHODS:
-        raise ConfigError(f"method {method!r}; allowed: {', '.join(C.METHODS)}")
-    tc = cfg[task]
+    tc = cfg[task]  # (a bad method: network_params says so)
     if task == "maze":
         env = maze_params(tc)
         u_max = (env.u_max, env.u_max)
@@ -104,7 +101,7 @@ def run_spec(cfg: dict, task: str, method: str, seed: int, trials: int | None = 
         path_every=int(rec["path_every"]), frame_stride=int(rec.get("frame_stride", 1)),
         success_criterion=tc["success"]["criterion"],
         rise_height=float(tc["env"]["rise_height"]) if task == "humanoid" else None,
-        grid=grid, section=tc,
+        grid=grid,
     )
 
 
