@@ -6,7 +6,6 @@ rule aggregate:
         summary=f"{RESULTS}/{{task}}/summary.json",
         curves=f"{RESULTS}/{{task}}/curves.npz",
     params:
-        gsbfn=GSBFN,
         runs=lambda w: get_run_dirs(w.task),
     log:
         f"{RESULTS}/logs/aggregate_{{task}}.log",
@@ -15,5 +14,5 @@ rule aggregate:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} aggregate --task {wildcards.task} --runs {params.runs}"
+        "gsbfn aggregate --task {wildcards.task} --runs {params.runs}"
         " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"

@@ -28,7 +28,6 @@ use rule aggregate as aggregate_baseline with:
         summary=f"{BASELINE}/{{task}}/summary.json",
         curves=f"{BASELINE}/{{task}}/curves.npz",
     params:
-        gsbfn=GSBFN,
         runs=get_baseline_run_dirs(),
     log:
         f"{RESULTS}/logs/aggregate_baseline_{{task}}.log",

@@ -1,5 +1,6 @@
 # Shared helpers: the validated configuration, paths, and the list of final outputs.
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -19,13 +20,18 @@ REPORT = config["report_dir"]
 SEEDS = gconf.seeds(config)
 METHODS = config["methods"]
 TASKS = config["tasks"]
-# The CLI from this checkout's src/: with --sdm conda, the python of the rule's conda env;
-# otherwise the python that runs Snakemake (the project's venv).
+# `gsbfn` in the shell commands is the CLI from this checkout's src/, run by the python of the
+# job's conda env with --sdm conda, else by the python that runs Snakemake (the project's venv).
+# It is a shell function in every job's prefix, not a param: Snakemake reruns a job whose params
+# or shell text changed, and both paths differ between checkouts and venvs, so as a param they
+# made a clone elsewhere (or a new venv) retrain every finished run.
 from snakemake.settings.types import DeploymentMethod  # noqa: E402
 
 _in_conda = DeploymentMethod.CONDA in workflow.deployment_settings.deployment_method
 PYTHON = "python" if _in_conda else sys.executable
-GSBFN = f"PYTHONPATH={SRC}${{PYTHONPATH:+:$PYTHONPATH}} {PYTHON} -m gsbfn"
+_GSBFN = f'gsbfn() {{ PYTHONPATH={shlex.quote(SRC)}${{PYTHONPATH:+:$PYTHONPATH}} {shlex.quote(PYTHON)} -m gsbfn "$@"; }}'
+_BRACES = str.maketrans({"{": "{{", "}": "}}"})  # shell.prefix() formats its text like a shell command
+shell.prefix(f"set -euo pipefail; {_GSBFN.translate(_BRACES)}; ")
 MAZE_FIGURES = ["fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a"]
 HUMANOID_FIGURES = ["fig8_standup", "fig9_model", "fig10_stages", "fig11_bases"]
 

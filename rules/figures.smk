@@ -8,14 +8,12 @@ rule maze_figure:
         report(f"{FIGURES}/{{name}}.png", caption="../report/maze_figure.rst", category="Maze"),
     wildcard_constraints:
         name="|".join(MAZE_FIGURES),
-    params:
-        gsbfn=GSBFN,
     log:
         f"{RESULTS}/logs/figures/{{name}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} figure {wildcards.name} --config {input.config} --summary {input.summary}"
+        "gsbfn figure {wildcards.name} --config {input.config} --summary {input.summary}"
         " --curves {input.curves} --out {output} > {log} 2>&1"
 
 
@@ -30,12 +28,10 @@ rule humanoid_figure:
         report(f"{FIGURES}/{{name}}.png", caption="../report/humanoid_figure.rst", category="Humanoid"),
     wildcard_constraints:
         name="|".join(HUMANOID_FIGURES),
-    params:
-        gsbfn=GSBFN,
     log:
         f"{RESULTS}/logs/figures/{{name}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} figure {wildcards.name} --config {input.config} --summary {input.summary}"
+        "gsbfn figure {wildcards.name} --config {input.config} --summary {input.summary}"
         " --curves {input.curves} --out {output} > {log} 2>&1"

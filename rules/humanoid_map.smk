@@ -11,8 +11,6 @@ rule behaviours:
         config=f"{SENS}/{{variant}}/humanoid/config.yaml",
     output:
         f"{SENS}/{{variant}}/humanoid/behaviours.json",
-    params:
-        gsbfn=GSBFN,
     log:
         f"{RESULTS}/logs/humanoid_map/behaviours_{{variant}}.log",
     benchmark:
@@ -20,7 +18,7 @@ rule behaviours:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} behaviours --config {input.config} --out {output} > {log} 2>&1"
+        "gsbfn behaviours --config {input.config} --out {output} > {log} 2>&1"
 
 
 use rule behaviours as behaviours_main with:
@@ -43,14 +41,13 @@ rule units:
     wildcard_constraints:
         which="|".join(HMAP + HPROT),
     params:
-        gsbfn=GSBFN,
         runs=lambda w: get_variant_run_dirs(w.which),
     log:
         f"{RESULTS}/logs/humanoid_map/units_{{which}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} units --runs {params.runs} --out {output} > {log} 2>&1"
+        "gsbfn units --runs {params.runs} --out {output} > {log} 2>&1"
 
 
 rule humanoid_map_table:

@@ -33,8 +33,6 @@ rule positive_control_train:
         model=f"{PC}/{{reading}}/seed{{seed}}/model.zip",
         vecnormalize=f"{PC}/{{reading}}/seed{{seed}}/vecnormalize.pkl",
         run=f"{PC}/{{reading}}/seed{{seed}}/run.json",
-    params:
-        gsbfn=GSBFN,
     threads: 1
     resources:
         runtime=get_pc_runtime,
@@ -46,7 +44,7 @@ rule positive_control_train:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} positive-control train --reading {wildcards.reading} --seed {wildcards.seed}"
+        "gsbfn positive-control train --reading {wildcards.reading} --seed {wildcards.seed}"
         " --config {input.config} --out $(dirname {output.run}) > {log} 2>&1"
 
 
@@ -58,7 +56,6 @@ rule positive_control_aggregate:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
     params:
-        gsbfn=GSBFN,
         runs=get_pc_run_dirs(),
     log:
         f"{RESULTS}/logs/positive_control/aggregate.log",
@@ -67,7 +64,7 @@ rule positive_control_aggregate:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} positive-control aggregate --runs {params.runs}"
+        "gsbfn positive-control aggregate --runs {params.runs}"
         " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
 
 
@@ -83,7 +80,6 @@ rule positive_control_report:
         figure=report(f"{FIGURES}/positive_control.png", caption="../report/positive_control.rst",
                       category="Positive control"),
     params:
-        gsbfn=GSBFN,
         gsbfn_summary=f"{RESULTS}/humanoid/summary.json",
         note=pc_spec.map_protocol_note(config) or "",  # which protocol readings of the map PPO covers
     log:
@@ -91,7 +87,7 @@ rule positive_control_report:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} positive-control report --summary {input.summary} --curves {input.curves}"
+        "gsbfn positive-control report --summary {input.summary} --curves {input.curves}"
         " --gsbfn-summary {params.gsbfn_summary} --note {params.note:q} --out-md {output.table}"
         " --out-figure {output.figure} > {log} 2>&1"
 

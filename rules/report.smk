@@ -12,7 +12,6 @@ rule report:
     output:
         report(f"{REPORT}/README.md", caption="../report/paper_report.rst", category="Report"),
     params:
-        gsbfn=GSBFN,
         figures_dir=lambda w, input: os.path.dirname(input.figures[0]),
         config_name=" + ".join(os.path.basename(f) for f in workflow.configfiles),
         baseline=f"--baseline {BASELINE}/maze/summary.json" if "maze" in TASKS else "",
@@ -23,7 +22,7 @@ rule report:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} report --config {input.configs} --config-name '{params.config_name}'"
+        "gsbfn report --config {input.configs} --config-name '{params.config_name}'"
         " --summary {input.summaries} --figures-dir {params.figures_dir} {params.baseline} {params.variants}"
         " {params.behaviours}"
         " --out {output} > {log} 2>&1"

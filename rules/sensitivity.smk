@@ -38,7 +38,6 @@ use rule aggregate as aggregate_variant with:
         summary=f"{SENS}/{{variant}}/{{task}}/summary.json",
         curves=f"{SENS}/{{variant}}/{{task}}/curves.npz",
     params:
-        gsbfn=GSBFN,
         runs=lambda w: get_variant_run_dirs(w.variant),
     log:
         f"{RESULTS}/logs/sensitivity/aggregate_{{variant}}_{{task}}.log",

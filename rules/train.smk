@@ -24,8 +24,6 @@ rule train:
         motions=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/motions.npz",
         recording=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/recording.rrd",
         run=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/run.json",
-    params:
-        gsbfn=GSBFN,
     resources:
         runtime=get_train_runtime,
         mem_mb=1000,  # measured peak RSS of a training job: at most about 415 MB (3000 humanoid trials)
@@ -36,5 +34,5 @@ rule train:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "{params.gsbfn} train --task {wildcards.task} --method {wildcards.method} --seed {wildcards.seed}"
+        "gsbfn train --task {wildcards.task} --method {wildcards.method} --seed {wildcards.seed}"
         " --config {input.config} --out $(dirname {output.run}) > {log} 2>&1"

@@ -1,6 +1,7 @@
 """The Snakemake workflow, for real, on the small configuration."""
 
 import json
+import shutil
 import subprocess
 
 import pytest
@@ -87,6 +88,18 @@ def test_rerun_is_a_no_op_and_figures_are_byte_stable(root, small_run):
     proc = snakemake(root, small_run, "-j1", "--configfile", str(root / "configs" / "small.yaml"),
                      "--forcerun", "report")
     assert proc.returncode == 0 and (small_run / "paper_report-small" / "README.md").read_bytes() == report
+
+
+def test_a_checkout_elsewhere_finds_nothing_to_do(root, small_run, tmp_path):
+    """The same sources at another path (a clone, a moved checkout) plan no job over finished
+    results: nothing Snakemake tracks per job (params, shell text) holds the checkout's path."""
+    clone = tmp_path / "elsewhere"
+    outputs = {".git", ".venv", ".snakemake", ".pytest_cache", "results", "figures", "paper_report"}
+    shutil.copytree(root, clone, ignore=lambda d, names: [
+        n for n in names if n == "__pycache__" or (d == str(root) and n in outputs)])
+    proc = snakemake(clone, small_run, "-n", "-j2", "--configfile", str(clone / "configs" / "small.yaml"))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "Nothing to be done" in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-3000:]
 
 
 def test_figures_and_report_without_results_are_rebuilt(root, small_run, tmp_path):
