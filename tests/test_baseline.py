@@ -224,6 +224,40 @@ def test_ledger_measured_effects(tmp_path):
                                               "(`snakemake -j2 sensitivity`) |")
 
 
+def test_ledger_names_every_axis_of_the_humanoid_map():
+    """Each reading the map varies is a ledger row with its config key, the choice made and a link to the
+    cells that measure the alternative; a cell also run at the paper's protocol links to that table."""
+    from gsbfn.pipeline.report import ledger_section
+
+    cfg = C.resolve({})
+    lines = ledger_section(cfg, ["humanoid"])
+    row = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    link = " of [humanoid_map.md](humanoid_map.md) (`snakemake -j2 humanoid_map`)"
+    assert row["Time unit of gamma (and lambda)"].endswith(
+        "| `humanoid.agent.gamma_per` | cells `gamma-per-second`, `gl-per-second`, `gl-s-failure-x100`, "
+        "`rate-gamma-s`, `rate-gl-s-dmax`, `rate-gl-s-dmax-lowpass`" + link + " |")
+    assert "| `control_step`: as printed, per 0.01 s step" in row["Time unit of gamma (and lambda)"]
+    assert row["Time unit of the running reward, Eq. (17)"].endswith(
+        "| `humanoid.env.reward_scale` | cells `rate-gamma-s`, `rate-gl-s-dmax`, `rate-gl-s-dmax-lowpass`" + link + " |")
+    assert row["Weight of the failure term, Eq. (17)"].endswith(
+        "| `humanoid.env.failure_weight` | cells `gl-s-failure-x100`" + link + " |")
+    assert row["Allocation test, Eq. (10)"].endswith("| `humanoid.network.allocation_test` | cells `a-min-on-b`" + link + " |")
+    assert row["Unit of u_max = pi/36 [rad]"].endswith("| `humanoid.env.u_max_per` | cells `u-max-per-second`" + link + " |")
+    assert row["Torque limits"].endswith("| `humanoid.env.torque_limit` | cells `torque-6`" + link + " |")
+    assert row["Exploration noise"].endswith(
+        "| `humanoid.agent.noise` | cells `noise-0-03`, `noise-0-3`, `noise-1`, `noise-lowpass`, "
+        "`rate-gl-s-dmax-lowpass`" + link + " |")
+    # The map's protocol cell: the map, the protocol re-test, then the sensitivity variant of the same name.
+    assert row["M for an 8-D state"].endswith(
+        "| `humanoid.network.shape` | cells `pitch-m-small`" + link + "; `pitch-m-small` at the paper's protocol too: "
+        "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`); `pitch-m-small`: see "
+        "[sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`) |")
+    # Without the cell in humanoid_map.protocol, no protocol link.
+    other = C.resolve({"humanoid_map": {"protocol": ["torque-6"]}})
+    m_row = next(x for x in ledger_section(other, ["humanoid"]) if x.startswith("| M for an 8-D state |"))
+    assert "humanoid_protocol.md" not in m_row
+
+
 # ---------------------------------------------------------------------- claim-map axes
 def test_claim_map_axes_are_checked_with_the_key_named():
     more = [{"name": "x", "rows": {"key": "network.T_erasee", "values": [1]}, "cols": {"key": "network.kappa", "values": [0.5]}}]

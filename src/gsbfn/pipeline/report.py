@@ -330,7 +330,7 @@ def measured_effect(cfg: dict, task: str, key: str | None, main: dict | None, va
     cells = ledger_map_cells(cfg, key) if task == "humanoid" else []
     if not found and not cells:
         return "not measured"
-    measured = [_map_link(cells)] if cells else []
+    measured = [_map_link(cfg, cells)] if cells else []
     for v in found:
         path = variants.get(v["name"])
         if path is None or main is None:
@@ -348,9 +348,15 @@ def ledger_map_cells(cfg: dict, key: str) -> list[str]:
             if any(k == key or k.startswith(key + ".") for k in _flat_keys(c["set"]))]
 
 
-def _map_link(cells: list[str]) -> str:
-    return (f"cells {', '.join(f'`{c}`' for c in cells)} of [humanoid_map.md](humanoid_map.md) "
+def _map_link(cfg: dict, cells: list[str]) -> str:
+    """The link to the map's cells, and to the protocol re-test for those that are also run there."""
+    link = (f"cells {', '.join(f'`{c}`' for c in cells)} of [humanoid_map.md](humanoid_map.md) "
             "(`snakemake -j2 humanoid_map`)")
+    rerun = [c for c in cells if c in cfg["humanoid_map"]["protocol"]]
+    if rerun:
+        link += (f"; {', '.join(f'`{c}`' for c in rerun)} at the paper's protocol too: "
+                 "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`)")
+    return link
 
 
 def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | None = None) -> list[str]:
