@@ -198,6 +198,11 @@ def test_baseline_table_values():
     assert "![fixed grid vs A-GSBFN and AE-GSBFN](../figures/baseline.png)" in text
 
 
+def _rows_by_topic(lines: list[str]) -> dict[str, str]:
+    """A ledger's table rows by their first cell (the ambiguity)."""
+    return {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+
+
 def test_ledger_measured_effects(tmp_path):
     import json
 
@@ -208,7 +213,7 @@ def test_ledger_measured_effects(tmp_path):
     slide = tmp_path / "slide.json"
     slide.write_text(json.dumps(_summary({"a": (17, 300, 301), "ae": (9, 250, 251)})))
     lines = ledger_section(cfg, ["maze", "humanoid"], {"maze": main}, {"wall-slide": slide})
-    row = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    row = _rows_by_topic(lines)
     assert row["Walls"].endswith("| `wall-slide` (moves slide along walls instead of stopping): success AE 9/20, "
                                  "A 17/20 (main: AE 13/20, A 18/20); actor units AE 250, A 300 (main: AE 245, A 285) |")
     # A variant not given (not run) is a link, never a number; no variant: "not measured".
@@ -231,7 +236,7 @@ def test_ledger_names_every_axis_of_the_humanoid_map():
 
     cfg = C.resolve({})
     lines = ledger_section(cfg, ["humanoid"])
-    row = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    row = _rows_by_topic(lines)
     link = " of [humanoid_map.md](humanoid_map.md) (`snakemake -j2 humanoid_map`)"
     assert row["Time unit of gamma (and lambda)"].endswith(
         "| `humanoid.agent.gamma_per` | cells `gamma-per-second`, `gl-per-second`, `gl-s-failure-x100`, "
@@ -252,10 +257,12 @@ def test_ledger_names_every_axis_of_the_humanoid_map():
         "| `humanoid.network.shape` | cells `pitch-m-small`" + link + "; `pitch-m-small` at the paper's protocol too: "
         "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`); `pitch-m-small`: see "
         "[sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`) |")
-    # Without the cell in humanoid_map.protocol, no protocol link.
+    # The link follows humanoid_map.protocol: another cell there moves it to that cell's row.
     other = C.resolve({"humanoid_map": {"protocol": ["torque-6"]}})
-    m_row = next(x for x in ledger_section(other, ["humanoid"]) if x.startswith("| M for an 8-D state |"))
-    assert "humanoid_protocol.md" not in m_row
+    rows = _rows_by_topic(ledger_section(other, ["humanoid"]))
+    assert "humanoid_protocol.md" not in rows["M for an 8-D state"]
+    assert rows["Torque limits"].endswith("cells `torque-6`" + link + "; `torque-6` at the paper's protocol too: "
+                                          "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`) |")
 
 
 # ---------------------------------------------------------------------- claim-map axes
