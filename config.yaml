@@ -196,3 +196,103 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     normalize_reward: true
   readings:
     - {name: main, about: "the faithful reading: config.yaml's humanoid section as it is", set: {}}
+
+ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbfn train --env ID`: GSBFN on Gymnasium tasks
+  learner:           # one rule for a task the paper never saw (see the schema): s(t) = the observation,
+    env_steps: 100000        # M_i = shape_scale / spread_i, rewards x reward_rms / RMS, from random-policy rollouts
+    checkpoint_every: 20     # episodes
+    progress_every: 50
+    backend: numba
+    shape_scale: 1.0         # C
+    reward_rms: 1.0
+    calibration: {episodes: 20, seed: 0}
+    grid_width: 3.0
+    evaluation: {episodes: 10, seed: 1000000}   # noise-free episodes after training, as the RL Zoo evaluates
+    agent:                   # the paper's maze parameters (Sec. 4.1), times in env steps
+      gamma: 0.9
+      gamma_per: control_step
+      beta: 0.1
+      alpha: 0.02
+      lambda: 0.6
+      lambda_per: control_step
+      noise: {model: gaussian, sigma: 1.0, correlation: 0.0}
+      goal_value: zero
+      reset_activation_trace: true
+    network:
+      delta_max: 0.5
+      a_min: 0.4
+      allocation_test: a
+      T_add: 100
+      kappa: 0.9
+      eps_max: 5.0
+      T_erase: 100
+      elimination_rule: most_active
+      eta_initial: open
+      initial_capacity: 512
+      growth_block: 512
+      max_units: 20000
+    recording: {path_every: 100}
+  seeds: 20
+  methods: [a, ae]
+  grid_max_dim: 4
+  tuning:            # chosen per rung and method on these seeds (never evaluation seeds), from this grid
+    seeds: [1001, 1002]
+    grid:
+      shape_scale: [0.5, 1.0, 2.0]
+      agent.noise.sigma: [0.3, 1.0]
+      agent.gamma: [0.9, 0.99]
+      network.T_erase: [100, 1000]
+  ppo_seeds: 3
+  learns: {margin: 0.1, random_episodes: 100}
+  project_rungs: [maze, humanoid]
+  rungs:             # anchors: RL Baselines3 Zoo benchmark.md (one run each, deterministic policy); ppo: its hyperparams/ppo.yml
+    - env: MountainCarContinuous-v0
+      budget: 100000
+      threshold: 90
+      threshold_from: "Gymnasium's reward_threshold"
+      anchors:
+        - {algorithm: PPO, score: 88.3, steps: 20000, source: RL Zoo benchmark.md}
+        - {algorithm: SAC, score: 94.7, steps: 50000, source: RL Zoo benchmark.md}
+        - {algorithm: TD3, score: 93.5, steps: 300000, source: RL Zoo benchmark.md}
+        - {algorithm: A2C, score: 91.2, steps: 100000, source: RL Zoo benchmark.md}
+      ppo: {normalize: true, n_envs: 1, batch_size: 256, n_steps: 8, gamma: 0.9999, learning_rate: 7.77e-05, ent_coef: 0.00429, clip_range: 0.1, n_epochs: 10, gae_lambda: 0.9, max_grad_norm: 5.0, vf_coef: 0.19, use_sde: true, log_std_init: -3.29, ortho_init: false, source: "RL Zoo hyperparams/ppo.yml, MountainCarContinuous-v0"}
+    - env: Pendulum-v1
+      budget: 100000
+      threshold: -400
+      threshold_from: "a swing-up that holds the pendulum upright most of an episode"
+      anchors:
+        - {algorithm: PPO, score: -172, std: 104, steps: 100000, source: RL Zoo benchmark.md}
+        - {algorithm: SAC, score: -157, std: 89, steps: 20000, source: RL Zoo benchmark.md}
+        - {algorithm: TD3, score: -152, std: 90, steps: 20000, source: RL Zoo benchmark.md}
+        - {algorithm: A2C, score: -163, std: 103, steps: 1000000, source: RL Zoo benchmark.md}
+        - {algorithm: TRPO, score: -175, steps: 100000, source: RL Zoo benchmark.md}
+      ppo: {n_envs: 4, n_steps: 1024, gae_lambda: 0.95, gamma: 0.9, n_epochs: 10, ent_coef: 0.0, learning_rate: 0.001, clip_range: 0.2, use_sde: true, sde_sample_freq: 4, source: "RL Zoo hyperparams/ppo.yml, Pendulum-v1"}
+    - env: InvertedPendulum-v5
+      budget: 200000
+      extra: mujoco
+      threshold: 950
+      threshold_from: "Gymnasium's reward_threshold"
+      anchors:
+        - {algorithm: "maximum return", score: 1000, source: "1 per step for 1000 steps"}
+      ppo: {normalize: true, n_envs: 1, batch_size: 64, n_steps: 32, gamma: 0.999, learning_rate: 0.000222425, ent_coef: 1.37976e-07, clip_range: 0.4, n_epochs: 5, gae_lambda: 0.9, max_grad_norm: 0.3, vf_coef: 0.19816, source: "RL Zoo hyperparams/ppo.yml, InvertedPendulum-v3"}
+    - env: Swimmer-v5
+      budget: 1000000
+      tuning_budget: 200000  # cost: a fifth of the budget
+      extra: mujoco
+      threshold: 360
+      threshold_from: "Gymnasium's reward_threshold"
+      anchors:
+        - {algorithm: PPO, score: 281.6, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+        - {algorithm: SAC, score: 345.6, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+        - {algorithm: TD3, score: 359.1, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+        - {algorithm: TRPO, score: 365.7, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+        - {algorithm: ARS, score: 355.3, steps: 2000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+        - {algorithm: A2C, score: 200.6, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+      ppo: {normalize: true, gamma: 0.9999, source: "RL Zoo hyperparams/ppo.yml, Swimmer-v3 (its MuJoCo defaults: SB3's, normalized)"}
+    - env: InvertedDoublePendulum-v5
+      budget: 500000
+      tuning_budget: 200000  # cost: two fifths of the budget
+      extra: mujoco
+      threshold: 9100
+      threshold_from: "Gymnasium's reward_threshold"
+      ppo: {normalize: true, n_envs: 1, batch_size: 512, n_steps: 128, gamma: 0.98, learning_rate: 0.000155454, ent_coef: 1.05057e-06, clip_range: 0.4, n_epochs: 10, gae_lambda: 0.8, max_grad_norm: 0.5, vf_coef: 0.695929, source: "RL Zoo hyperparams/ppo.yml, InvertedDoublePendulum-v3"}

@@ -1,6 +1,7 @@
 """The `gsbfn` command: what the Snakefile calls, and what a user runs by hand.
 
   gsbfn train --task maze --method {a,ae,grid} --seed N --out DIR [--config FILE] [--trials N]
+  gsbfn train --env Pendulum-v1 --method {a,ae,grid} --seed N --out DIR [--config FILE] [--env-steps N]
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
@@ -70,12 +71,17 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
 
     t = sub.add_parser("train", help="train one (task, method, seed) run")
-    t.add_argument("--task", required=True, choices=C.TASKS)
+    which = t.add_mutually_exclusive_group(required=True)
+    which.add_argument("--task", choices=C.TASKS, help="one of the paper's tasks")
+    which.add_argument("--env", metavar="ID", help="any Gymnasium env with Box observations and actions "
+                                                  "(ladder.learner of the configuration)")
     t.add_argument("--method", required=True, choices=C.METHODS, help="a: A-GSBFN, ae: AE-GSBFN, grid: fixed-grid baseline (maze)")
     t.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
     t.add_argument("--out", required=True, type=Path, help="run directory to write")
     t.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
     t.add_argument("--trials", type=_pos_int("--trials"), default=None, help="override the task's trial count")
+    t.add_argument("--env-steps", type=_pos_int("--env-steps"), default=None,
+                   help="--env: env steps of training (default: the env's ladder rung, else ladder.learner.env_steps)")
     t.add_argument("--no-record", action="store_true", help="skip the Rerun recording")
     t.add_argument("--quiet", action="store_true", help="no progress lines")
     t.add_argument("--checkpoint-every", type=_pos_int("--checkpoint-every"), default=None,
@@ -203,12 +209,12 @@ def _positive_control(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)  # argparse exits 2 with a message on bad arguments
-    from .core.errors import NumericalFault
+    from .core.errors import EnvError, NumericalFault
     from .pipeline.positive_control.spec import ControlExtraMissing
 
     try:
         return _dispatch(args)
-    except (C.ConfigError, UsageError, ControlExtraMissing) as exc:
+    except (C.ConfigError, UsageError, ControlExtraMissing, EnvError) as exc:
         print(f"gsbfn {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except NumericalFault as exc:
@@ -217,20 +223,34 @@ def main(argv: list[str] | None = None) -> int:
         return 3
 
 
+def _train(args) -> int:
+    from .run.train import GYM, train
+
+    if args.env is not None and args.trials is not None:
+        raise UsageError("--trials: a run on --env is measured in env steps: use --env-steps")
+    if args.task is not None and args.env_steps is not None:
+        raise UsageError("--env-steps: only for --env (a task's runs are measured in trials: use --trials)")
+    cfg = C.load(args.config)
+    if args.env is not None:
+        from .tasks.external import make_box_env
+
+        make_box_env(args.env).close()  # a bad id or space stops here, before any directory is made
+    _writable_dir(args.out)
+    task = GYM if args.env is not None else args.task
+    run = train(task, args.method, args.seed, args.out, cfg, trials=args.trials,
+                progress=None if args.quiet else sys.stderr, record=not args.no_record,
+                checkpoint_every=args.checkpoint_every, env_id=args.env, env_steps=args.env_steps)
+    s = run["summary"]
+    what = f"final return={s['eval_return']:.6g}" if task == GYM else f"success={s['success']}"
+    print(f"{args.env or args.task}/{args.method}/seed{args.seed}: {what} "
+          f"units actor={s['n_actor']} critic={s['n_critic']} wall={run['wall_time_s']} s "
+          f"({run['us_per_step']} us/step)")
+    return 0
+
+
 def _dispatch(args) -> int:
     if args.command == "train":
-        from .run.train import train
-
-        cfg = C.load(args.config)
-        _writable_dir(args.out)
-        run = train(args.task, args.method, args.seed, args.out, cfg, trials=args.trials,
-                    progress=None if args.quiet else sys.stderr, record=not args.no_record,
-                    checkpoint_every=args.checkpoint_every)
-        s = run["summary"]
-        print(f"{args.task}/{args.method}/seed{args.seed}: success={s['success']} "
-              f"units actor={s['n_actor']} critic={s['n_critic']} wall={run['wall_time_s']} s "
-              f"({run['us_per_step']} us/step)")
-        return 0
+        return _train(args)
     if args.command == "aggregate":
         from .pipeline.aggregate import aggregate
 

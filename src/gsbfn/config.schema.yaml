@@ -657,3 +657,253 @@ properties:
           - name: main
             about: "the faithful reading: config.yaml's humanoid section as it is"
             set: {}
+  ladder:
+    description: >
+      `gsbfn train --env ID` and `snakemake -j2 ladder` (paper_report/ladder.md): A-GSBFN and
+      AE-GSBFN on Gymnasium's continuous-control tasks of rising state dimension, beside published
+      deep-RL scores and our own PPO. `learner` is how the learner meets a task the paper never
+      saw (one rule for every task); `tuning` the grid its free parameters are chosen on, on
+      seeds that are not the evaluation seeds; `rungs` the tasks.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      learner:
+        description: >
+          What a run on any Box/Box Gymnasium env reads. The state s(t) is the observation
+          itself; M of Eq. (9) is diag(C / spread_i) with spread_i the standard deviation of
+          state entry i over random-policy rollouts (an entry that does not vary there gets 0:
+          it cannot tell states apart); the learner sees r(t) x reward_rms / RMS, RMS the
+          root mean square of the random policy's per-step rewards, so that the paper's alpha,
+          beta and delta_max act on rewards of one scale whatever the task's units (trials.csv
+          and every return reported keep the env's own rewards); u_max of Eq. (1) is half the
+          width of the action box. Times (T_add, T_erase) are in env steps (Delta t = 1 step).
+          The other values are the paper's maze parameters.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          env_steps:
+            description: "Env steps of training when neither --env-steps nor the env's rung gives a budget."
+            type: integer
+            minimum: 1
+            default: 100000
+          checkpoint_every: {description: Save the run's whole state every this many episodes., type: integer, minimum: 1, default: 20}
+          progress_every: {description: Print a progress line every this many episodes., type: integer, minimum: 1, default: 50}
+          backend:
+            description: "numba: the compiled learner (as the humanoid's); numpy: the plain reference."
+            enum: [numba, numba-full, numpy]
+            default: numba
+          shape_scale:
+            description: "C of M_i = C / spread_i: the basis functions' width in units of the random policy's spread."
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0
+          reward_rms:
+            description: "The root mean square the random policy's per-step rewards have for the learner (the scale its rewards are put on)."
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0
+          calibration:
+            description: The random-policy rollouts the scales are measured on (their k-th episode reset with seed + k).
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              episodes: {type: integer, minimum: 1, default: 20}
+              seed: {type: integer, minimum: 0, default: 0}
+          grid_width:
+            description: >
+              The fixed-grid baseline (method grid, states of at most ladder.grid_max_dim entries) covers
+              mean_i +- grid_width x spread_i of the calibration's states, within the observation box.
+            type: number
+            exclusiveMinimum: 0
+            default: 3.0
+          evaluation:
+            description: >
+              After training, the policy without noise is run for `episodes` episodes, the k-th reset
+              with seed + k (the same episodes for every run), as the RL Zoo evaluates; its mean return
+              is the run's final return.
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              episodes: {type: integer, minimum: 1, default: 10}
+              seed: {type: integer, minimum: 0, default: 1000000}
+          agent:
+            $ref: "#/$defs/agent"
+          network:
+            $ref: "#/$defs/network"
+            properties:
+              T_add: {default: 100}
+              T_erase: {default: 100}
+          recording:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              path_every: {description: Keep the state path of every this many episodes (and the first and last)., type: integer, minimum: 1, default: 100}
+      seeds:
+        description: Evaluation runs per (rung, method), seeds first_seed, first_seed + 1, ... (the top-level first_seed).
+        type: integer
+        minimum: 1
+        default: 20
+      methods:
+        description: GSBFN methods on every rung; grid is added on rungs whose state has at most grid_max_dim entries.
+        type: array
+        items: {enum: [a, ae]}
+        minItems: 1
+        uniqueItems: true
+        default: [a, ae]
+      grid_max_dim: {description: "The fixed grid (learner/grid.py) runs where the state has at most this many entries.", type: integer, minimum: 0, default: 4}
+      tuning:
+        description: >
+          The learner's parameters the paper does not fix for a new task are chosen per rung and
+          method on these seeds (never evaluation seeds) from this grid (the same grid for every
+          method; cells a method cannot tell apart, e.g. T_erase for A-GSBFN, are trained once): the
+          cell with the best mean final return over the tuning seeds.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          seeds:
+            type: array
+            items: {type: integer, minimum: 0}
+            minItems: 1
+            uniqueItems: true
+            default: [1001, 1002]
+          grid:
+            description: "Dotted keys of ladder.learner, each with its values; the cells are every combination."
+            type: object
+            additionalProperties: {type: array, minItems: 1, items: {type: [number, string, boolean]}}
+            default:
+              shape_scale: [0.5, 1.0, 2.0]
+              agent.noise.sigma: [0.3, 1.0]
+              agent.gamma: [0.9, 0.99]
+              network.T_erase: [100, 1000]
+      ppo_seeds: {description: "Runs of our own PPO per rung (SB3, the positive control's machinery; needs the control extra).", type: integer, minimum: 0, default: 3}
+      learns:
+        description: >
+          A method learns a rung within its budget when the lower end of the 95 % bootstrap interval of
+          (its mean final return - the random policy's mean return) exceeds margin x (reference -
+          random), the reference being the best of the rung's anchors and our PPO's mean.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          margin: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
+          random_episodes: {description: Episodes of the random policy per rung (reset like the evaluation's)., type: integer, minimum: 1, default: 100}
+      project_rungs:
+        description: The project's own tasks shown as rungs from their main runs (results/{task}/summary.json).
+        type: array
+        items: {enum: [maze, humanoid]}
+        uniqueItems: true
+        default: [maze, humanoid]
+      rungs:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [env, budget]
+          properties:
+            env: {description: A Gymnasium id., type: string}
+            budget: {description: Env steps per evaluation run (and per PPO run)., type: integer, minimum: 1}
+            tuning_budget: {description: "Env steps per tuning run (default: the budget).", type: integer, minimum: 1}
+            extra: {description: "The optional extra the env needs (mujoco), if any.", type: string}
+            threshold: {description: "A return that counts as solved, for the time to reach it.", type: number}
+            threshold_from: {type: string}
+            anchors:
+              description: Published scores to stand beside ours.
+              type: array
+              items:
+                type: object
+                additionalProperties: false
+                required: [algorithm, score]
+                properties:
+                  algorithm: {type: string}
+                  score: {type: number}
+                  std: {type: number}
+                  steps: {type: integer}
+                  source: {type: string}
+            ppo:
+              description: >
+                Our PPO's hyper-parameters (SB3 2.9's names): the RL Zoo's published ones for this
+                task where it has them (hyperparams/ppo.yml), SB3's defaults otherwise.
+              type: object
+              additionalProperties: false
+              default: {}
+              properties:
+                normalize: {description: "SB3's VecNormalize on observations and rewards, as the Zoo's `normalize: true`.", type: boolean, default: false}
+                n_envs: {type: integer, minimum: 1, default: 1}
+                n_steps: {type: integer, minimum: 1, default: 2048}
+                batch_size: {type: integer, minimum: 2, default: 64}
+                n_epochs: {type: integer, minimum: 1, default: 10}
+                gamma: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.99}
+                gae_lambda: {type: number, minimum: 0, maximum: 1, default: 0.95}
+                learning_rate: {type: number, exclusiveMinimum: 0, default: 0.0003}
+                clip_range: {type: number, exclusiveMinimum: 0, default: 0.2}
+                ent_coef: {type: number, minimum: 0, default: 0.0}
+                vf_coef: {type: number, minimum: 0, default: 0.5}
+                max_grad_norm: {type: number, exclusiveMinimum: 0, default: 0.5}
+                use_sde: {type: boolean, default: false}
+                sde_sample_freq: {type: integer, minimum: -1, default: -1}
+                log_std_init: {type: number, default: 0.0}
+                ortho_init: {type: boolean, default: true}
+                net_arch:
+                  type: array
+                  items: {type: integer, minimum: 1}
+                  minItems: 1
+                  default: [64, 64]
+                source: {type: string}
+        default:
+          - env: MountainCarContinuous-v0
+            budget: 100000
+            threshold: 90
+            threshold_from: "Gymnasium's reward_threshold"
+            anchors:
+              - {algorithm: PPO, score: 88.3, steps: 20000, source: RL Zoo benchmark.md}
+              - {algorithm: SAC, score: 94.7, steps: 50000, source: RL Zoo benchmark.md}
+              - {algorithm: TD3, score: 93.5, steps: 300000, source: RL Zoo benchmark.md}
+              - {algorithm: A2C, score: 91.2, steps: 100000, source: RL Zoo benchmark.md}
+            ppo: {normalize: true, n_envs: 1, batch_size: 256, n_steps: 8, gamma: 0.9999, learning_rate: 7.77e-05, ent_coef: 0.00429, clip_range: 0.1, n_epochs: 10, gae_lambda: 0.9, max_grad_norm: 5.0, vf_coef: 0.19, use_sde: true, log_std_init: -3.29, ortho_init: false, source: "RL Zoo hyperparams/ppo.yml, MountainCarContinuous-v0"}
+          - env: Pendulum-v1
+            budget: 100000
+            threshold: -400
+            threshold_from: "a swing-up that holds the pendulum upright most of an episode"
+            anchors:
+              - {algorithm: PPO, score: -172, std: 104, steps: 100000, source: RL Zoo benchmark.md}
+              - {algorithm: SAC, score: -157, std: 89, steps: 20000, source: RL Zoo benchmark.md}
+              - {algorithm: TD3, score: -152, std: 90, steps: 20000, source: RL Zoo benchmark.md}
+              - {algorithm: A2C, score: -163, std: 103, steps: 1000000, source: RL Zoo benchmark.md}
+              - {algorithm: TRPO, score: -175, steps: 100000, source: RL Zoo benchmark.md}
+            ppo: {n_envs: 4, n_steps: 1024, gae_lambda: 0.95, gamma: 0.9, n_epochs: 10, ent_coef: 0.0, learning_rate: 0.001, clip_range: 0.2, use_sde: true, sde_sample_freq: 4, source: "RL Zoo hyperparams/ppo.yml, Pendulum-v1"}
+          - env: InvertedPendulum-v5
+            budget: 200000
+            extra: mujoco
+            threshold: 950
+            threshold_from: "Gymnasium's reward_threshold"
+            anchors:
+              - {algorithm: "maximum return", score: 1000, source: "1 per step for 1000 steps"}
+            ppo: {normalize: true, n_envs: 1, batch_size: 64, n_steps: 32, gamma: 0.999, learning_rate: 0.000222425, ent_coef: 1.37976e-07, clip_range: 0.4, n_epochs: 5, gae_lambda: 0.9, max_grad_norm: 0.3, vf_coef: 0.19816, source: "RL Zoo hyperparams/ppo.yml, InvertedPendulum-v3"}
+          - env: Swimmer-v5
+            budget: 1000000
+            tuning_budget: 200000
+            extra: mujoco
+            threshold: 360
+            threshold_from: "Gymnasium's reward_threshold"
+            anchors:
+              - {algorithm: PPO, score: 281.6, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+              - {algorithm: SAC, score: 345.6, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+              - {algorithm: TD3, score: 359.1, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+              - {algorithm: TRPO, score: 365.7, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+              - {algorithm: ARS, score: 355.3, steps: 2000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+              - {algorithm: A2C, score: 200.6, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
+            ppo: {normalize: true, gamma: 0.9999, source: "RL Zoo hyperparams/ppo.yml, Swimmer-v3 (its MuJoCo defaults: SB3's, normalized)"}
+          - env: InvertedDoublePendulum-v5
+            budget: 500000
+            tuning_budget: 200000
+            extra: mujoco
+            threshold: 9100
+            threshold_from: "Gymnasium's reward_threshold"
+            ppo: {normalize: true, n_envs: 1, batch_size: 512, n_steps: 128, gamma: 0.98, learning_rate: 0.000155454, ent_coef: 1.05057e-06, clip_range: 0.4, n_epochs: 10, gae_lambda: 0.8, max_grad_norm: 0.5, vf_coef: 0.695929, source: "RL Zoo hyperparams/ppo.yml, InvertedDoublePendulum-v3"}

@@ -11,6 +11,7 @@ import math
 from importlib import resources
 from pathlib import Path
 
+import gymnasium
 import jsonschema
 import yaml
 
@@ -235,10 +236,37 @@ def _check_semantics(cfg: dict):
     if len(m["network"]["shape"]) != 2:
         raise ConfigError(f"maze.network.shape: {m['network']['shape']} needs 2 entries, one per state dimension")
     _check_humanoid_semantics(cfg["humanoid"])
+    _check_ladder(cfg["ladder"])
     for i, (lo, hi) in enumerate(cfg["baseline"]["humanoid_box"]):
         if not lo < hi:
             raise ConfigError(f"baseline.humanoid_box[{i}]: [{lo}, {hi}] must have low < high "
                               f"(the range of state entry {i} of Eq. 15)")
+
+
+def _check_ladder(lad: dict):
+    """The ladder's checks a JSON schema cannot express: M comes from the rule, the tuning grid names
+    keys of ladder.learner with valid values, each rung is a registered Gymnasium id, once."""
+    if "shape" in lad["learner"]["network"]:
+        raise ConfigError("ladder.learner.network.shape: M is set by the rule M_i = shape_scale / spread_i "
+                          "(ladder.learner.shape_scale); leave shape out")
+    for key, values in lad["tuning"]["grid"].items():
+        try:
+            current = _get_key(lad["learner"], key)
+        except (KeyError, TypeError):
+            raise ConfigError(f"ladder.tuning.grid: {key!r} is not a key of ladder.learner") from None
+        if isinstance(current, (dict, list)):
+            raise ConfigError(f"ladder.tuning.grid: {key!r} is a whole section; name one value in it")
+        for val in values:
+            merged = _deep_merge(lad["learner"], _nested([(key, val)]))
+            errors = list(_section_validator("ladder").iter_errors({**lad, "learner": merged}))
+            if errors:
+                raise ConfigError(f"ladder.tuning.grid.{key}: {val!r} is not a valid value: {errors[0].message}")
+    envs = [r["env"] for r in lad["rungs"]]
+    for i, env in enumerate(envs):
+        if envs.index(env) != i:
+            raise ConfigError(f"ladder.rungs[{i}].env: {env} is a rung already (rungs[{envs.index(env)}])")
+        if env not in gymnasium.registry:
+            raise ConfigError(f"ladder.rungs[{i}].env: {env!r} is not a registered Gymnasium environment")
 
 
 def _check_humanoid_semantics(h: dict):
@@ -250,6 +278,21 @@ def _check_humanoid_semantics(h: dict):
         raise ConfigError(f"humanoid.env.physics_dt: {h['env']['physics_dt']} must divide humanoid.env.dt = {h['env']['dt']}")
     if h["env"]["l_down"] >= h["env"]["l_stand"]:
         raise ConfigError(f"humanoid.env.l_down: {h['env']['l_down']} must be below l_stand = {h['env']['l_stand']}")
+
+
+def ladder_rung(cfg: dict, env_id: str) -> dict | None:
+    """The ladder's rung on env_id (None if there is none), its omitted keys filled: tuning_budget
+    is its budget, its ppo section SB3's defaults as the schema gives them."""
+    for r in cfg["ladder"]["rungs"]:
+        if r["env"] == env_id:
+            item = _schema()["properties"]["ladder"]["properties"]["rungs"]["items"]
+            out = copy.deepcopy(r)
+            out.setdefault("tuning_budget", out["budget"])
+            out.setdefault("anchors", [])
+            out["ppo"] = out.get("ppo", {})
+            _fill_defaults(out["ppo"], item["properties"]["ppo"], _schema())
+            return out
+    return None
 
 
 def seeds(cfg: dict) -> list[int]:

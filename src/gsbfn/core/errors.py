@@ -12,3 +12,8 @@ class NumericalFault(RuntimeError):
 
 class UnitCapError(RuntimeError):
     """A network would exceed its configured maximum number of units."""
+
+
+class EnvError(ValueError):
+    """An environment id names no environment the learner can train on (unknown, a space it cannot
+    take, a missing optional dependency)."""

@@ -19,3 +19,4 @@ class TrialResult:
     path: np.ndarray | None = None  # the pose after reset and after each step
     rewards: np.ndarray | None = None  # r(t) of each step
     events: list = field(default_factory=list)  # (step in trial, network, kind, unit id, centre, detail)
+    terminated: bool = False  # the last step reached a terminal state (not a time limit)

@@ -1,6 +1,6 @@
 """Rerun recording of a run's allocation history (`rerun DIR/recording.rrd` replays it).
 
-Common to both tasks:
+Common to every task:
   events                          a text line per allocation / elimination
   counts/actor, counts/critic     units per network, per trial
   trial/return, trial/steps       per trial
@@ -17,6 +17,11 @@ Humanoid:
                                   as the maze's
   motion/height/{trial,greedy}, motion/reward/{trial,greedy}   per step of recorded trials
   motion/height/final_per_trial
+A Gymnasium env (`gsbfn train --env ID`):
+  units/actor, units/critic       basis centres projected to the state's first three entries
+                                  (two for a 2-D state), logged as the maze's
+  path/trial, path/greedy         the state path of recorded episodes / of the first evaluation
+                                  episode, in the same projection
 Timelines: `trial` (1, 2, ...) and `step` (global control step, continuing over trials).
 The log_time timeline is off and chunks are cut by size (and at a flush every FLUSH_EVERY
 trials, which bounds the memory waiting for the encoder), so the same run gives the same data
@@ -228,12 +233,50 @@ class HumanoidRecorder(Recorder):
                                   columns=rr.Scalars.columns(scalars=rewards))
 
 
+class GymRecorder(Recorder):
+    """A Gymnasium env's run: the units and the recorded state paths in the state's first three
+    entries (Points2D and LineStrips2D for a 2-D state)."""
+
+    def blueprint(self):
+        view = rrb.Spatial2DView if self.dim <= 2 else rrb.Spatial3DView
+        axes = ", ".join(f"s{i}" for i in range(min(3, self.dim)))
+        return rrb.Blueprint(
+            rrb.Horizontal(view(origin="state", name=f"{self.env_id}: basis centres and paths in ({axes})"),
+                           rrb.Vertical(*self.side_panels()), column_shares=[3, 2]),
+            collapse_panels=True)
+
+    def __init__(self, task, method, seed, env, path):
+        self.dim = env.observation_space.shape[0]
+        self.env_id = env.env_id
+        super().__init__(self.env_id, method, seed, env, path)
+
+    def scene(self, env):
+        if self.dim > 2:
+            self.rec.log("state", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+
+    def _xyz(self, points: np.ndarray) -> np.ndarray:
+        """The first three entries (two of a state of at most two; a 1-D state on the line y = 0)."""
+        pts = np.asarray(points, dtype=np.float32).reshape(len(points), -1)[:, : min(3, self.dim)]
+        return np.pad(pts, ((0, 0), (0, max(0, 2 - pts.shape[1]))))
+
+    def units(self, name, centres):
+        pts = self._xyz(centres)
+        kind = rr.Points2D if self.dim <= 2 else rr.Points3D
+        self.rec.log(f"state/{name}/units", kind(pts, radii=0.03 if name == "actor" else 0.015, colors=NET_COLORS[name]))
+
+    def motion(self, row, path, step, stride, greedy=False, rewards=None):
+        color = (200, 0, 200) if greedy else FAIL_COLOR
+        strips = rr.LineStrips2D if self.dim <= 2 else rr.LineStrips3D
+        self.rec.log("state/path/greedy" if greedy else "state/path/trial",
+                     strips([self._xyz(path)], colors=color, radii=0.01))
+
+
 def write_recording(task: str, method: str, seed: int, env, rows, events, motions, greedy, stride: int, path: Path):
     """The whole recording of a finished run from its history (train.History): the trial rows,
     the events (trial, global step, network, kind, unit id, centre, detail), the kept motions
     (trial -> (reason, every stride-th pose, rewards)) and the greedy rollout. Written at the
     end, so that a resumed run records exactly what an uninterrupted one does."""
-    rec = {"maze": MazeRecorder, "humanoid": HumanoidRecorder}[task](task, method, seed, env, path)
+    rec = {"maze": MazeRecorder, "humanoid": HumanoidRecorder, "gym": GymRecorder}[task](task, method, seed, env, path)
     rec.dim = env.observation_space.shape[0]
     live = {"actor": {}, "critic": {}}
     i = 0

@@ -2,6 +2,8 @@
 (task, method, seed) run uses. Every key of a task's section becomes a value here and nowhere
 else: the network's (Eqs. 9-13), the agent's (Eqs. 1-6, with gamma and lambda per control step),
 the task's env, the exploration noise, the trial counts, the recording and the success criterion.
+A run on any Gymnasium env (`gsbfn train --env ID`) gets its spec from ladder.learner and the
+env's calibration (gym_run_spec: the one rule for a task the paper never saw).
 The Gymnasium entry points (gsbfn/ContinuousMaze-v0, gsbfn/HumanoidStandUp-v0) are here too: they
 build an env from a partial configuration the same way."""
 
@@ -17,6 +19,7 @@ from ..core.errors import ConfigError
 from ..learner.agent import AgentParams
 from ..learner.grid import CoveringGrid, covering_grid
 from ..learner.network import NetworkParams
+from ..tasks.external import Calibration, GymParams
 from ..tasks.maze import ContinuousMaze, MazeParams
 
 if TYPE_CHECKING:  # the humanoid's env imports DART, which a maze run does without
@@ -46,14 +49,14 @@ class NoiseSpec:
 class RunSpec:
     """Everything one training run reads from the configuration, typed."""
 
-    task: str
+    task: str  # maze | humanoid | gym (a Gymnasium env: env is its GymParams)
     method: str
     seed: int
-    trials: int
+    trials: int | None  # None: the run ends after env_steps steps
     checkpoint_every: int
     progress_every: int
     backend: str  # numpy | numba | numba-full (the learner's, and the maze trial's, implementation)
-    env: Union[MazeParams, "HumanoidParams"]
+    env: Union[MazeParams, "HumanoidParams", GymParams]
     u_max: tuple[float, ...]  # u_j^max of Eq. (1), one per action dimension
     dt: float  # the control step Delta t [s] (the maze: 1 step)
     network: NetworkParams  # the same for the actor and the critic
@@ -64,6 +67,20 @@ class RunSpec:
     success_criterion: str  # a key of SUCCESS_KEYS
     rise_height: float | None  # the humanoid's Fig. 10 stage ii height [m]; None for the maze
     grid: CoveringGrid | None  # method 'grid': the units placed before training
+    env_steps: int | None = None  # gym: the budget of env steps (the last episode is cut there)
+    reward_gain: float = 1.0  # the learner sees r(t) x reward_gain (gym: the calibration's scale)
+    eval_episodes: int = 1  # after training, noise-free episodes (gym: reset with eval_seed + k)
+    eval_seed: int | None = None
+
+    def finished(self, trials_done: int, steps_done: int) -> bool:
+        """The run's budget is spent: its trials, or its env steps."""
+        if self.env_steps is not None:
+            return steps_done >= self.env_steps
+        return trials_done >= self.trials
+
+    def step_limit(self, steps_done: int) -> int | None:
+        """The most steps the next trial may take (None: the env's own limit)."""
+        return None if self.env_steps is None else self.env_steps - steps_done
 
 
 def run_spec(cfg: dict, task: str, method: str, seed: int, trials: int | None = None,
@@ -206,6 +223,77 @@ def humanoid_params(task_cfg: dict) -> HumanoidParams:
         collision_detector=e["collision_detector"],
         success_tol=float(e["success_tol"]),
     )
+
+
+# ---------------------------------------------------------------------- a Gymnasium env (ladder.learner)
+GYM = "gym"
+"""The task name of a run on a Gymnasium env (`gsbfn train --env ID`)."""
+
+
+def gym_shape(learner_cfg: dict, calibration: Calibration) -> tuple[float, ...]:
+    """M of Eq. (9) for a task the paper never saw: diag(C / spread_i), 0 where the random policy
+    never moved entry i (ladder.learner.shape_scale is C)."""
+    c = float(learner_cfg["shape_scale"])
+    return tuple(c / s if s > 0.0 else 0.0 for s in calibration.spread)
+
+
+def gym_reward_gain(learner_cfg: dict, calibration: Calibration) -> float:
+    """What the learner's rewards are multiplied by: the random policy's per-step rewards then
+    have the root mean square ladder.learner.reward_rms (1 where they are all 0)."""
+    rms = calibration.reward_rms
+    return float(learner_cfg["reward_rms"]) / rms if rms > 0.0 else 1.0
+
+
+def gym_run_spec(cfg: dict, env_id: str, method: str, seed: int, calibration: Calibration, u_max, obs_box,
+                 env_steps: int | None = None, checkpoint_every: int | None = None) -> RunSpec:
+    """The spec of a run on a Gymnasium env: ladder.learner's parameters (times in env steps, as
+    the maze's), M and the reward's scale from the env's calibration, u_max half the action box
+    (u_max), the budget from env_steps, else the env's rung, else ladder.learner.env_steps.
+    obs_box: the observation space's (low, high), which bounds the grid baseline's box."""
+    lc = cfg["ladder"]["learner"]
+    shape = gym_shape(lc, calibration)
+    net = network_params({**lc, "network": {**lc["network"], "shape": shape}}, method, 1.0)
+    grid = None
+    if method == "grid":
+        grid = gym_grid(lc, calibration, shape, obs_box)
+        limit = cfg["ladder"]["grid_max_dim"]
+        if len(shape) > limit:
+            raise ConfigError(f"method 'grid' is run on states of at most ladder.grid_max_dim = {limit} entries: "
+                              f"{env_id}'s {len(shape)}-entry state would need {grid.count:,} units")
+    rung = C.ladder_rung(cfg, env_id)
+    budget = env_steps if env_steps is not None else (rung["budget"] if rung else lc["env_steps"])
+    noise = lc["agent"]["noise"]
+    ev = lc["evaluation"]
+    return RunSpec(
+        task=GYM, method=method, seed=int(seed), trials=None,
+        checkpoint_every=int(checkpoint_every if checkpoint_every is not None else lc["checkpoint_every"]),
+        progress_every=int(lc["progress_every"]), backend=lc["backend"],
+        env=GymParams(env_id), u_max=tuple(float(v) for v in u_max), dt=1.0,
+        network=net, agent=agent_params({**lc, "env": {"dt": 1.0}}, u_max),
+        noise=NoiseSpec(noise["model"], float(noise["sigma"]), float(noise["correlation"])),
+        path_every=int(lc["recording"]["path_every"]), frame_stride=1,
+        success_criterion="greedy_rollout", rise_height=None, grid=grid,
+        env_steps=int(budget), reward_gain=gym_reward_gain(lc, calibration),
+        eval_episodes=int(ev["episodes"]), eval_seed=int(ev["seed"]),
+    )
+
+
+def gym_grid(learner_cfg: dict, calibration: Calibration, shape, obs_box) -> CoveringGrid:
+    """The grid baseline's grid on a Gymnasium env: mean_i +- grid_width x spread_i within the
+    observation box, covered at the network's a_min for M = shape; an entry with M_i = 0 (it did
+    not vary) gets the single coordinate of its mean."""
+    w = float(learner_cfg["grid_width"])
+    mean, spread = np.asarray(calibration.mean), np.asarray(calibration.spread)
+    low = np.maximum(mean - w * spread, np.asarray(obs_box[0], dtype=np.float64))
+    high = np.minimum(mean + w * spread, np.asarray(obs_box[1], dtype=np.float64))
+    m = np.asarray(shape)
+    live = m > 0
+    part = covering_grid(low[live], high[live], m[live], float(learner_cfg["network"]["a_min"]))
+    axes = iter(part.axes)
+    spacing = iter(part.spacing)
+    full_axes = tuple(next(axes) if on else np.array([mean[i]]) for i, on in enumerate(live))
+    full_spacing = tuple(next(spacing) if on else 0.0 for on in live)
+    return CoveringGrid(full_axes, full_spacing)
 
 
 # ---------------------------------------------------------------------- the grid baseline's grids

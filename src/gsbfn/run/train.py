@@ -17,7 +17,7 @@ from ..core import config as C
 from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pickle, npz_bytes, read_pickle
 from ..core.provenance import git_revision, machine, package_versions
 from ..learner.agent import ActorCritic
-from .spec import SUCCESS_KEYS, run_spec
+from .spec import GYM, SUCCESS_KEYS, gym_run_spec, run_spec
 from .trial import (
     NoiseSource,
     check_networks,
@@ -67,17 +67,27 @@ class History:
     # Seconds spent making the history so far, summed over the sittings of a resumed run (None:
     # a checkpoint from before this was kept, so earlier sittings' time is unknown).
     wall_s: float | None = 0.0
+    timeline: list = field(default_factory=list)  # (trial, global step, seconds so far) at progress lines
 
 
 # Keys of a task's section that do not change what is learned: a checkpoint made under other
-# values of these is still resumed (trials, so that a finished run can be extended).
-NOT_LEARNING = ("trials", "progress_every", "checkpoint_every", "recording")
+# values of these is still resumed (trials and env_steps, so that a finished run can be extended).
+NOT_LEARNING = ("trials", "progress_every", "checkpoint_every", "recording", "env_steps", "evaluation")
 
 
-def resume_key(task: str, method: str, seed: int, cfg: dict) -> str:
-    """What identifies a run's checkpoint: the task, method, seed and the task's section."""
-    tc = {k: v for k, v in cfg[task].items() if k not in ("trials", "progress_every")}
-    return C.canonical({"task": task, "method": method, "seed": seed, "cfg": tc})
+def run_section(task: str, cfg: dict) -> dict:
+    """The configuration section a run of this task reads: the task's own, or ladder.learner for a
+    Gymnasium env."""
+    return cfg["ladder"]["learner"] if task == GYM else cfg[task]
+
+
+def resume_key(task: str, method: str, seed: int, cfg: dict, env_id: str | None = None) -> str:
+    """What identifies a run's checkpoint: the task (and env id), method, seed and the section it reads."""
+    tc = {k: v for k, v in run_section(task, cfg).items() if k not in ("trials", "progress_every")}
+    ident = {"task": task, "method": method, "seed": seed, "cfg": tc}
+    if env_id is not None:
+        ident["env"] = env_id
+    return C.canonical(ident)
 
 
 def _learning_part(key: str) -> dict:
@@ -86,16 +96,19 @@ def _learning_part(key: str) -> dict:
     return d
 
 
-def save_checkpoint(out: Path, key: str, trial: int, agent: ActorCritic, rng: np.random.Generator, hist: History):
+def save_checkpoint(out: Path, key: str, trial: int, agent: ActorCritic, rng: np.random.Generator, hist: History,
+                    env_rng: dict | None = None):
     state = {"key": key, "trial": trial, "agent": agent.state_dict(), "rng": rng.bit_generator.state,
              "history": hist}
+    if env_rng is not None:  # a Gymnasium env draws its start states from its own generator
+        state["env_rng"] = env_rng
     atomic_write_pickle(out / CHECKPOINT, state)
 
 
-def load_checkpoint(out: Path, key: str, n_trials: int) -> dict | None:
+def load_checkpoint(out: Path, key: str, spec) -> dict | None:
     """The run's checkpoint, if there is one made by the same learning configuration (see
-    NOT_LEARNING) and not beyond n_trials; else None (the run starts over). Trials recorded
-    before follow the recording settings of the run that made the checkpoint."""
+    NOT_LEARNING) and not beyond the run's budget (trials or env steps); else None (the run starts
+    over). Trials recorded before follow the recording settings of the run that made the checkpoint."""
     state = read_pickle(out / CHECKPOINT)
     if state is None:
         return None
@@ -103,20 +116,44 @@ def load_checkpoint(out: Path, key: str, n_trials: int) -> dict | None:
         same = _learning_part(state["key"]) == _learning_part(key)
     except (KeyError, TypeError, ValueError):
         return None
-    if not same or state["trial"] > n_trials:
+    beyond = (state["history"].global_step > spec.env_steps if spec.env_steps is not None
+              else state["trial"] > spec.trials)
+    if not same or beyond:
         return None
     return state
 
 
+def gym_calibration(cfg: dict, env_id: str):
+    """The random-policy rollouts of a Gymnasium env (ladder.learner.calibration) on an env of its
+    own, and the env's u_max and observation box: what its run spec is made from."""
+    from ..tasks.external import calibrate, make_box_env
+
+    cal_cfg = cfg["ladder"]["learner"]["calibration"]
+    env = make_box_env(env_id)
+    try:
+        cal = calibrate(env, int(cal_cfg["episodes"]), int(cal_cfg["seed"]))
+        return cal, tuple(env.u_max), (env.observation_space.low, env.observation_space.high)
+    finally:
+        env.close()
+
+
 def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int | None = None,
-          progress=sys.stderr, record: bool = True, checkpoint_every: int | None = None) -> dict:
+          progress=sys.stderr, record: bool = True, checkpoint_every: int | None = None,
+          env_id: str | None = None, env_steps: int | None = None) -> dict:
     """Train one (task, method, seed) run and write trials.csv, network.npz, motions.npz,
     recording.rrd and run.json into `out`, all at the end and each atomically (run.json last).
     Every `checkpoint_every` trials the whole state goes to out/checkpoint.pkl; the same command
-    run again after a kill resumes from it and gives the same files as an uninterrupted run."""
+    run again after a kill resumes from it and gives the same files as an uninterrupted run.
+    task "gym" trains on the Gymnasium env `env_id` for env_steps env steps (ladder.learner)."""
     t0 = time.perf_counter()
-    spec = run_spec(cfg, task, method, seed, trials, checkpoint_every)
-    n_trials, every_ckpt, every_line = spec.trials, spec.checkpoint_every, spec.progress_every
+    calibration = None
+    if task == GYM:
+        calibration, u_max, obs_box = gym_calibration(cfg, env_id)
+        spec = gym_run_spec(cfg, env_id, method, seed, calibration, u_max, obs_box, env_steps, checkpoint_every)
+    else:
+        spec = run_spec(cfg, task, method, seed, trials, checkpoint_every)
+    every_ckpt, every_line = spec.checkpoint_every, spec.progress_every
+    label = f"{env_id if task == GYM else task}/{method}/seed{seed}"
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for name in OUTPUTS:  # old outputs must not pass for this run's
@@ -131,24 +168,33 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     stride = spec.frame_stride
 
     run_one = trial_runner(spec.backend)
-    key = resume_key(task, method, seed, cfg)
+    key = resume_key(task, method, seed, cfg, env_id if task == GYM else None)
     hist, start = History(), 1
     if spec.grid is not None:
         hist.events = grid_placement_events(agent)
-    state = load_checkpoint(out, key, n_trials)
+    state = load_checkpoint(out, key, spec)
     if state is not None:
         agent.load_state_dict(state["agent"])
         rng.bit_generator.state = state["rng"]
+        if "env_rng" in state:
+            env.set_rng_state(state["env_rng"])
         hist, start = state["history"], state["trial"] + 1
         if "wall_s" not in vars(hist):  # (the class default would read as 0 s)
             hist.wall_s = None
+        if "timeline" not in vars(hist):  # a checkpoint from before the timeline was kept
+            hist.timeline = []
         if progress is not None:
-            print(f"[{task}/{method}/seed{seed}] resuming after trial {state['trial']} from {CHECKPOINT}",
-                  file=progress, flush=True)
+            print(f"[{label}] resuming after trial {state['trial']} from {CHECKPOINT}", file=progress, flush=True)
     earlier_s = hist.wall_s
+    env_rng = env.rng_state if task == GYM else (lambda: None)
 
-    for trial in range(start, n_trials + 1):
-        res = run_one(tk, agent, noise.trial(), learn=True, trial=trial)
+    def elapsed() -> float | None:
+        return None if earlier_s is None else earlier_s + time.perf_counter() - t0
+
+    trial = start - 1
+    while not spec.finished(trial, hist.global_step):
+        trial += 1
+        res = run_one(tk, agent, noise.trial(), learn=True, trial=trial, max_steps=spec.step_limit(hist.global_step))
         check_networks(agent, trial)
         row = {"trial": trial, "steps": res.steps, "return": res.ret, "success": int(res.success),
                "n_actor": agent.actor.n, "n_critic": agent.critic.n, **res.counts, **tk.columns(res)}
@@ -159,24 +205,35 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
             hist.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
         hist.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
         hist.global_step += res.steps
-        if progress is not None and (trial % every_line == 0 or trial == n_trials):
-            recent = hist.rows[-every_line:]
-            rate = sum(r["success"] for r in recent) / len(recent)
-            print(f"[{task}/{method}/seed{seed}] trial {trial}/{n_trials}: steps {res.steps}, "
-                  f"success rate (last {len(recent)}) {rate:.2f}, units actor {agent.actor.n} "
-                  f"critic {agent.critic.n}", file=progress, flush=True)
-        if trial % every_ckpt == 0 or trial == n_trials:
-            if earlier_s is not None:
-                hist.wall_s = earlier_s + time.perf_counter() - t0
-            save_checkpoint(out, key, trial, agent, rng, hist)
+        done = spec.finished(trial, hist.global_step)
+        if trial % every_line == 0 or done:
+            hist.timeline.append((trial, hist.global_step, elapsed()))
+            if progress is not None:
+                recent = hist.rows[-every_line:]
+                rate = sum(r["success"] for r in recent) / len(recent)
+                mean_ret = sum(r["return"] for r in recent) / len(recent)
+                print(f"[{label}] trial {trial}{'' if spec.trials is None else f'/{spec.trials}'}, "
+                      f"{hist.global_step} steps: steps {res.steps}, return (last {len(recent)}) {mean_ret:.4g}, "
+                      f"success rate {rate:.2f}, units actor {agent.actor.n} critic {agent.critic.n}",
+                      file=progress, flush=True)
+        # A trial cut by a budget of env steps is not checkpointed: a larger budget replays it whole.
+        cut = spec.env_steps is not None and done and not (res.terminated or res.steps == env.max_episode_steps)
+        if (trial % every_ckpt == 0 or done) and not cut:
+            hist.wall_s = elapsed()
+            save_checkpoint(out, key, trial, agent, rng, hist, env_rng())
 
-    greedy = run_one(tk, agent, None, learn=False)
+    if spec.eval_seed is None:  # the maze's and the humanoid's fixed start
+        evaluation = [run_one(tk, agent, None, learn=False)]
+    else:
+        evaluation = [run_one(tk, agent, None, learn=False, reset_seed=spec.eval_seed + k)
+                      for k in range(spec.eval_episodes)]
+    greedy = evaluation[0]
     # The last trial's motion is kept too (a copy: the checkpoint's history stays as it was).
     motions = dict(hist.motions)
     last, path, rewards = hist.latest
     motions[last] = (motions[last][0] + ", last" if last in motions else "last", path, rewards)
     rows = hist.rows
-    tenth = rows[-max(1, n_trials // 10):]
+    tenth = rows[-max(1, len(rows) // 10):]
     summary = {
         "success_greedy_rollout": bool(greedy.success),
         "greedy_steps": greedy.steps,
@@ -188,6 +245,10 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         "n_critic": agent.critic.n,
         "total_steps": hist.global_step,
     }
+    if spec.eval_seed is not None:
+        summary.update(trials=len(rows), eval_returns=[e.ret for e in evaluation],
+                       eval_steps=[e.steps for e in evaluation],
+                       eval_return=float(np.mean([e.ret for e in evaluation])))
     criterion = spec.success_criterion
     summary["success"] = summary[SUCCESS_KEYS[criterion]]
 
@@ -215,7 +276,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     wall = time.perf_counter() - t0  # this sitting
     total = None if earlier_s is None else earlier_s + wall
     run = {
-        "task": task, "method": method, "seed": seed, "trials": n_trials,
+        "task": task, "method": method, "seed": seed, "trials": spec.trials,
         "summary": summary, "success_criterion": criterion,
         "config": cfg, "versions": package_versions(), "code_revision": git_revision(),
         "machine": machine(),  # this sitting's CPU and SIMD levels (the numpy reference's last bits follow them)
@@ -224,6 +285,11 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         "wall_time_s": None if total is None else round(total, 3),
         "us_per_step": None if total is None else round(1e6 * total / max(1, hist.global_step), 3),
         "wall_time_this_sitting_s": round(wall, 3),
+        # (trial, env steps, seconds of the run so far) at each progress line: time to a threshold.
+        "timeline": [[t, n, None if sec is None else round(sec, 3)] for t, n, sec in hist.timeline],
     }
+    if task == GYM:
+        run.update(env=env_id, env_steps=spec.env_steps, calibration=calibration.as_dict(),
+                   shape=list(spec.network.shape), reward_gain=spec.reward_gain, u_max=list(spec.u_max))
     atomic_write_json(out / "run.json", run)
     return run

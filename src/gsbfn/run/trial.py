@@ -25,6 +25,7 @@ COMMON_COLUMNS = (
 TASK_COLUMNS = {
     "maze": ("final_distance",),
     "humanoid": ("final_height", "max_height", "final_pitch", "fell", "stage"),
+    "gym": ("terminated",),  # 1: the env's terminal state; 0: truncated (its time limit, or the budget)
 }
 
 
@@ -41,6 +42,7 @@ class Task:
     u_max: tuple[float, ...]
     dt: float
     rise_height: float | None = None  # the humanoid's Fig. 10 stage ii height [m]
+    reward_gain: float = 1.0  # the learner sees r(t) x reward_gain (the trial's return keeps r(t))
 
     def pose(self, obs: np.ndarray, out: np.ndarray) -> None:
         """What a recording shows of the agent, into out: the maze position, or the robot's pose."""
@@ -66,6 +68,8 @@ class Task:
         info = res.info
         if self.name == "maze":
             return {"final_distance": float(info.get("distance", np.nan))}
+        if self.name == "gym":
+            return {"terminated": int(res.terminated)}
         from ..tasks.humanoid.env import trial_stage
 
         fell = bool(info.get("fell", False))
@@ -78,6 +82,10 @@ def task_env(task: str, params):
     """A task's environment from its parameters (spec.env)."""
     if task == "maze":
         return ContinuousMaze(params)
+    if task == "gym":
+        from ..tasks.external import make_box_env
+
+        return make_box_env(params.env_id)
     from ..tasks.humanoid.env import HumanoidStandUpEnv
 
     # The learner never reads the sole pressures or the gyro: leave them out of info.
@@ -86,7 +94,7 @@ def task_env(task: str, params):
 
 def make_task(spec: RunSpec) -> Task:
     """The run's environment and what the trial loop needs to know about it."""
-    return Task(spec.task, task_env(spec.task, spec.env), spec.u_max, spec.dt, spec.rise_height)
+    return Task(spec.task, task_env(spec.task, spec.env), spec.u_max, spec.dt, spec.rise_height, spec.reward_gain)
 
 
 def make_agent(spec: RunSpec, dim: int) -> ActorCritic:
@@ -132,11 +140,15 @@ class NoiseSource:
         return xi * self.sigma
 
 
-def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: bool, trial: int = 0) -> TrialResult:
-    """One trial from the start state. noise=None: the greedy policy (n = 0)."""
+def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: bool, trial: int = 0,
+              max_steps: int | None = None, reset_seed: int | None = None) -> TrialResult:
+    """One trial from the start state. noise=None: the greedy policy (n = 0). max_steps cuts the
+    trial shorter than the env's own limit (a budget of env steps); reset_seed reseeds the env's
+    start state (evaluation episodes)."""
     env = task.env
-    s, _ = env.reset()
-    max_steps = env.max_episode_steps
+    s, _ = env.reset() if reset_seed is None else env.reset(seed=reset_seed)
+    max_steps = env.max_episode_steps if max_steps is None else min(max_steps, env.max_episode_steps)
+    gain = task.reward_gain
     path = np.empty((max_steps + 1, task.pose_size(s)))
     task.pose(s, path[0])
     rewards = np.empty(max_steps)
@@ -144,7 +156,7 @@ def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: b
     zero = np.zeros(agent.k)
     counts = {"alloc_actor": 0, "alloc_critic": 0, "elim_actor": 0, "elim_critic": 0}
     events = []
-    ret, steps, success, info, max_y = 0.0, 0, False, {}, -np.inf
+    ret, steps, success, info, max_y, terminated = 0.0, 0, False, {}, -np.inf, False
     for t in range(max_steps):
         u = agent.act(s, zero if noise is None else noise[t])
         s_next, r, terminated, truncated, info = env.step(u)
@@ -158,7 +170,7 @@ def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: b
             max_y = y
         if learn:
             try:
-                step_events = agent.learn(s, r, s_next, terminated)
+                step_events = agent.learn(s, r * gain, s_next, terminated)
             except UnitCapError as exc:
                 raise NumericalFault(f"trial {trial}, step {t}: {exc}") from None
             if not math.isfinite(agent.last_delta):
@@ -173,7 +185,7 @@ def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: b
             break
     agent.end_trial()
     return TrialResult(steps, ret, success, info, float(max_y) if np.isfinite(max_y) else np.nan, counts,
-                       path[: steps + 1], rewards[:steps], events)
+                       path[: steps + 1], rewards[:steps], events, terminated=bool(terminated))
 
 
 def trial_runner(backend: str):
@@ -189,6 +201,7 @@ def trial_runner(backend: str):
 
 
 def run_trial_compiled(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: bool, trial: int = 0,
+                       max_steps: int | None = None, reset_seed: int | None = None,
                        backend: str = "numba") -> TrialResult:
     """run_trial on the compiled kernels: the maze's whole trial in one compiled call, any other
     task's trial by this loop with the agent's compiled twin (CompiledActorCritic)."""
@@ -196,8 +209,10 @@ def run_trial_compiled(task: Task, agent: ActorCritic, noise: np.ndarray | None,
     from ..tasks.maze.compiled import fast_path_applies, run_maze_trial
 
     if fast_path_applies(task, agent):
+        assert max_steps is None and reset_seed is None, "the maze's trials are its own length, from S"
         return run_maze_trial(task, agent, noise, learn, trial=trial, backend=backend)
-    return run_trial(task, compiled_agent(agent, backend), noise, learn, trial=trial)
+    return run_trial(task, compiled_agent(agent, backend), noise, learn, trial=trial, max_steps=max_steps,
+                     reset_seed=reset_seed)
 
 
 def check_networks(agent: ActorCritic, trial: int):
