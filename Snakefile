@@ -20,6 +20,7 @@ include: "rules/sensitivity.smk"
 include: "rules/baseline.smk"
 include: "rules/positive_control.smk"
 include: "rules/humanoid_map.smk"
+include: "rules/ladder.smk"
 
 
 rule all:

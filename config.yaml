@@ -241,12 +241,15 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
       shape_scale: [0.5, 1.0, 2.0]
       agent.noise.sigma: [0.3, 1.0]
       agent.gamma: [0.9, 0.99]
+      network.delta_max: [0.1, 0.5]   # on the learner's rewards (random-policy RMS 1)
       network.T_erase: [100, 1000]
   ppo_seeds: 3
+  ppo_checkpoint_every: 50000
   learns: {margin: 0.1, random_episodes: 100}
   project_rungs: [maze, humanoid]
   rungs:             # anchors: RL Baselines3 Zoo benchmark.md (one run each, deterministic policy); ppo: its hyperparams/ppo.yml
     - env: MountainCarContinuous-v0
+      dim: 2
       budget: 100000
       threshold: 90
       threshold_from: "Gymnasium's reward_threshold"
@@ -257,6 +260,7 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
         - {algorithm: A2C, score: 91.2, steps: 100000, source: RL Zoo benchmark.md}
       ppo: {normalize: true, n_envs: 1, batch_size: 256, n_steps: 8, gamma: 0.9999, learning_rate: 7.77e-05, ent_coef: 0.00429, clip_range: 0.1, n_epochs: 10, gae_lambda: 0.9, max_grad_norm: 5.0, vf_coef: 0.19, use_sde: true, log_std_init: -3.29, ortho_init: false, source: "RL Zoo hyperparams/ppo.yml, MountainCarContinuous-v0"}
     - env: Pendulum-v1
+      dim: 3
       budget: 100000
       threshold: -400
       threshold_from: "a swing-up that holds the pendulum upright most of an episode"
@@ -268,6 +272,7 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
         - {algorithm: TRPO, score: -175, steps: 100000, source: RL Zoo benchmark.md}
       ppo: {n_envs: 4, n_steps: 1024, gae_lambda: 0.95, gamma: 0.9, n_epochs: 10, ent_coef: 0.0, learning_rate: 0.001, clip_range: 0.2, use_sde: true, sde_sample_freq: 4, source: "RL Zoo hyperparams/ppo.yml, Pendulum-v1"}
     - env: InvertedPendulum-v5
+      dim: 4
       budget: 200000
       extra: mujoco
       threshold: 950
@@ -276,6 +281,7 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
         - {algorithm: "maximum return", score: 1000, source: "1 per step for 1000 steps"}
       ppo: {normalize: true, n_envs: 1, batch_size: 64, n_steps: 32, gamma: 0.999, learning_rate: 0.000222425, ent_coef: 1.37976e-07, clip_range: 0.4, n_epochs: 5, gae_lambda: 0.9, max_grad_norm: 0.3, vf_coef: 0.19816, source: "RL Zoo hyperparams/ppo.yml, InvertedPendulum-v3"}
     - env: Swimmer-v5
+      dim: 8
       budget: 1000000
       tuning_budget: 200000  # cost: a fifth of the budget
       extra: mujoco
@@ -290,6 +296,7 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
         - {algorithm: A2C, score: 200.6, steps: 1000000, source: "RL Zoo benchmark.md, Swimmer-v3"}
       ppo: {normalize: true, gamma: 0.9999, source: "RL Zoo hyperparams/ppo.yml, Swimmer-v3 (its MuJoCo defaults: SB3's, normalized)"}
     - env: InvertedDoublePendulum-v5
+      dim: 9
       budget: 500000
       tuning_budget: 200000  # cost: two fifths of the budget
       extra: mujoco

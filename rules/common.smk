@@ -151,3 +151,49 @@ def get_pc_run_dirs():
 def get_pc_runtime(wildcards):
     """Minutes a positive-control training job may run (SLURM `runtime`)."""
     return int(10 + 3 * PC_STEP_SECONDS * config["positive_control"]["env_steps"] / 60)
+
+
+# The ladder (rules/ladder.smk): Gymnasium tasks of rising state dimension.
+LADDER = f"{RESULTS}/ladder"
+LADDER_RUNGS = [r["env"] for r in config["ladder"]["rungs"]]
+LADDER_SEEDS = list(range(config["first_seed"], config["first_seed"] + config["ladder"]["seeds"]))
+LADDER_PPO_SEEDS = list(range(config["first_seed"], config["first_seed"] + config["ladder"]["ppo_seeds"]))
+# Seconds of one env step of a training job, an upper bound measured on the 2-core machine beside
+# other jobs (GSBFN on the MuJoCo rungs: 120-160 us with tens of units; growing with the units);
+# the SLURM profile asks for 3x that, plus 10 min.
+LADDER_STEP_SECONDS = 0.0005
+PPO_STEP_SECONDS = 0.003
+
+
+def get_rung(env_id):
+    return gconf.ladder_rung(config, env_id)
+
+
+def get_ladder_methods(env_id):
+    return gconf.ladder_methods(config, get_rung(env_id))
+
+
+def get_tuning_run_dirs(env_id, method):
+    seeds = config["ladder"]["tuning"]["seeds"]
+    return [f"{LADDER}/{env_id}/tuning/{method}/{c['name']}/seed{s}"
+            for c in gconf.ladder_cells(config, method) for s in seeds]
+
+
+def get_ladder_run_dirs(env_id, method):
+    seeds = LADDER_PPO_SEEDS if method == "ppo" else LADDER_SEEDS
+    return [f"{LADDER}/{env_id}/{method}/seed{s}" for s in seeds]
+
+
+def get_ladder_run_files():
+    """The evaluation runs, PPO's and the random policy's returns of every rung."""
+    out = []
+    for r in LADDER_RUNGS:
+        out.append(f"{LADDER}/{r}/random.json")
+        for m in get_ladder_methods(r) + ["ppo"]:
+            out += [f"{d}/run.json" for d in get_ladder_run_dirs(r, m)]
+    return out
+
+
+def get_ladder_runtime(env_id, budget_key):
+    """Minutes a ladder training job may run (SLURM `runtime`)."""
+    return int(10 + 3 * LADDER_STEP_SECONDS * get_rung(env_id)[budget_key] / 60)

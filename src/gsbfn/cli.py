@@ -118,7 +118,29 @@ def build_parser() -> argparse.ArgumentParser:
     un.add_argument("--runs", required=True, nargs="+", type=Path, help="run directories")
     un.add_argument("--out", required=True, type=Path, help="JSON file to write")
     _add_positive_control(sub)
+    _add_ladder(sub)
     return ap
+
+
+def _add_ladder(sub):
+    """`gsbfn ladder ...`: the steps of `snakemake -j2 ladder` after and beside the training runs."""
+    ld = sub.add_parser("ladder", help="GSBFN on Gymnasium tasks of rising dimension (paper_report/ladder.md)")
+    lds = ld.add_subparsers(dest="ladder_command", required=True)
+    se = lds.add_parser("select", help="each method's tuning cell with the best mean final return")
+    se.add_argument("--runs", required=True, nargs="+", type=Path, help="tuning run directories (.../CELL/seedN)")
+    se.add_argument("--out-config", required=True, type=Path)
+    se.add_argument("--out-table", required=True, type=Path)
+    rd = lds.add_parser("random", help="the random policy's returns on a rung's evaluation episodes")
+    rd.add_argument("--env", required=True, metavar="ID")
+    rd.add_argument("--config", type=Path, default=None)
+    rd.add_argument("--out", required=True, type=Path, help="JSON file to write")
+    pp = lds.add_parser("ppo", help="our PPO on a rung (needs the 'control' extra)")
+    pp.add_argument("--env", required=True, metavar="ID")
+    pp.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
+    pp.add_argument("--config", type=Path, default=None)
+    pp.add_argument("--out", required=True, type=Path, help="run directory to write")
+    pp.add_argument("--env-steps", type=_pos_int("--env-steps"), default=None, help="override the rung's budget")
+    pp.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
 def _add_positive_control(sub):
@@ -207,6 +229,54 @@ def _positive_control(args) -> int:
     raise UsageError(f"unknown positive-control command {args.pc_command!r}")
 
 
+def _ladder(args) -> int:
+    if args.ladder_command == "select":
+        from .pipeline.ladder.tuning import write_selection
+
+        for d in args.runs:
+            if not (d / "run.json").exists():
+                raise UsageError(f"--runs {d}: no run.json there (not a finished run)")
+        try:
+            table = write_selection(args.runs, args.out_config, args.out_table)
+        except ValueError as exc:
+            raise UsageError(f"--runs: {exc}") from None
+        print(f"{table['env']}/{table['method']}: {table['selected']}")
+        return 0
+    cfg = C.load(args.config)
+    rung = C.ladder_rung(cfg, args.env)
+    if rung is None:
+        raise UsageError(f"--env {args.env}: not a rung of ladder.rungs "
+                         f"({', '.join(r['env'] for r in cfg['ladder']['rungs'])})")
+    from .tasks.external import make_box_env
+
+    env = make_box_env(args.env)
+    C.check_rung_dim(rung, env.observation_space.shape[0])
+    if args.ladder_command == "random":
+        from .core.files import atomic_write_json
+        from .tasks.external import random_policy_returns
+
+        ev, n = cfg["ladder"]["learner"]["evaluation"], cfg["ladder"]["learns"]["random_episodes"]
+        returns = random_policy_returns(env, n, ev["seed"])
+        atomic_write_json(args.out, {"env": args.env, "dim": rung["dim"], "episodes": n, "seed": ev["seed"],
+                                     "returns": returns, "mean_return": sum(returns) / n})
+        return 0
+    if args.ladder_command == "ppo":
+        env.close()
+        from .pipeline import positive_control as PC
+
+        spec = PC.spec.ladder_spec(cfg, args.env, args.seed, args.env_steps)
+        _writable_dir(args.out)
+        PC.require_control_extra()
+        from .pipeline.positive_control.train import train_control
+
+        run = train_control(spec, args.out, progress=None if args.quiet else sys.stderr)
+        ev = run["evaluation"]
+        print(f"ppo/{args.env}/seed{args.seed}: final return={ev['mean_return']:.6g}; {run['env_steps']} env steps, "
+              f"{run['episodes']} episodes, wall={run['wall_time_s']} s ({run['us_per_step']} us/step)")
+        return 0
+    raise UsageError(f"unknown ladder command {args.ladder_command!r}")
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)  # argparse exits 2 with a message on bad arguments
     from .core.errors import EnvError, NumericalFault
@@ -288,6 +358,8 @@ def _dispatch(args) -> int:
         return 0
     if args.command == "positive-control":
         return _positive_control(args)
+    if args.command == "ladder":
+        return _ladder(args)
     raise UsageError(f"unknown command {args.command!r}")
 
 

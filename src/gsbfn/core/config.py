@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import itertools
 import json
 import math
 from importlib import resources
@@ -395,6 +396,60 @@ def _get_key(section: dict, dotted: str):
     for part in dotted.split("."):
         node = node[part]
     return node
+
+
+# ---------------------------------------------------------------------- the ladder (ladder.*)
+LADDER_GRID_IGNORES = ELIMINATION_KEYS + ("network.delta_max", "network.allocation_test")
+"""Keys of ladder.learner the grid baseline never reads (it neither allocates nor eliminates)."""
+
+
+def ladder_methods(cfg: dict, rung: dict) -> list[str]:
+    """The methods run on a rung: ladder.methods, and the grid where the state is small enough."""
+    lad = cfg["ladder"]
+    return list(lad["methods"]) + (["grid"] if rung["dim"] <= lad["grid_max_dim"] else [])
+
+
+def ladder_cells(cfg: dict, method: str) -> list[dict]:
+    """The tuning grid's cells as one method sees them: every combination of ladder.tuning.grid,
+    less the keys the method never reads (ELIMINATION_KEYS for A-GSBFN, LADDER_GRID_IGNORES for the
+    grid), each distinct cell once, in the grid's order: [{"name", "set"}] (set: a partial
+    ladder.learner)."""
+    grid = cfg["ladder"]["tuning"]["grid"]
+    ignored = {"a": ELIMINATION_KEYS, "grid": LADDER_GRID_IGNORES}.get(method, ())
+    keys = [k for k in grid if k not in ignored]
+    cells: dict = {}
+    for values in itertools.product(*(grid[k] for k in keys)):
+        changes = list(zip(keys, values))
+        name = "-".join(f"{_slug(k.split('.')[-1])}-{_slug(_fmt_axis_value(v))}" for k, v in changes) or "default"
+        cells.setdefault(name, {"name": name, "set": _nested(changes)})
+    return list(cells.values())
+
+
+def ladder_cell_config(cfg: dict, method: str, cell: str) -> dict:
+    """The configuration a tuning run of one cell reads: ladder.learner with the cell laid over it."""
+    for c in ladder_cells(cfg, method):
+        if c["name"] == cell:
+            return {"ladder": {"learner": _deep_merge(cfg["ladder"]["learner"], c["set"]),
+                               "grid_max_dim": cfg["ladder"]["grid_max_dim"]}}
+    raise ConfigError(f"ladder tuning cell {cell!r} of method {method!r}: not a cell of ladder.tuning.grid")
+
+
+def check_rung_dim(rung: dict | None, dim: int) -> None:
+    """A rung's declared state length is its env's (the grid baseline is planned from it)."""
+    if rung is not None and rung["dim"] != dim:
+        raise ConfigError(f"ladder.rungs ({rung['env']}).dim: {rung['dim']}, but the env's observation has {dim} entries")
+
+
+def ladder_rung_config(cfg: dict, env_id: str) -> dict:
+    """What the random policy's and PPO's runs on one rung read: the rung alone, the evaluation's
+    episodes and the random policy's count (so that other rungs and the learner can change without
+    invalidating them)."""
+    lad = cfg["ladder"]
+    rung = [r for r in lad["rungs"] if r["env"] == env_id]
+    if not rung:
+        raise ConfigError(f"{env_id!r} is not a rung of ladder.rungs ({', '.join(r['env'] for r in lad['rungs'])})")
+    return {"ladder": {"learner": {"evaluation": copy.deepcopy(lad["learner"]["evaluation"])},
+                       "learns": copy.deepcopy(lad["learns"]), "rungs": copy.deepcopy(rung)}}
 
 
 HUMANOID_MAP_PREFIX = "hmap-"

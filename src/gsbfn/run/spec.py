@@ -261,6 +261,7 @@ def gym_run_spec(cfg: dict, env_id: str, method: str, seed: int, calibration: Ca
             raise ConfigError(f"method 'grid' is run on states of at most ladder.grid_max_dim = {limit} entries: "
                               f"{env_id}'s {len(shape)}-entry state would need {grid.count:,} units")
     rung = C.ladder_rung(cfg, env_id)
+    C.check_rung_dim(rung, len(shape))
     budget = env_steps if env_steps is not None else (rung["budget"] if rung else lc["env_steps"])
     noise = lc["agent"]["noise"]
     ev = lc["evaluation"]

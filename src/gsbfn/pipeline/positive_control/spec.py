@@ -98,7 +98,7 @@ def map_protocol_note(cfg: dict) -> str | None:
 
 # Keys of a run's specification that do not change what is learned: a checkpoint made under
 # other values is resumed (env_steps too, so that a finished run can be extended).
-NOT_LEARNING = ("env_steps", "checkpoint_every", "about")
+NOT_LEARNING = ("env_steps", "checkpoint_every", "about", "evaluation", "source")
 
 
 def run_spec(cfg: dict, name: str, seed: int) -> dict:
@@ -121,6 +121,26 @@ def run_spec(cfg: dict, name: str, seed: int) -> dict:
         "gamma_from": gamma_from,
         "ppo": copy.deepcopy(pc["ppo"]),
         "humanoid": _relevant(tc),
+    }
+
+
+def ladder_spec(cfg: dict, env_id: str, seed: int, env_steps: int | None = None) -> dict:
+    """A PPO run on a ladder rung, as plain JSON data: the rung's ppo section (the RL Zoo's
+    hyper-parameters; its gamma is PPO's), its budget, the GSBFN runs' evaluation episodes."""
+    rung = C.ladder_rung(cfg, env_id)
+    if rung is None:
+        raise C.ConfigError(f"{env_id!r} is not a rung of ladder.rungs")
+    ppo = {k: v for k, v in rung["ppo"].items() if k not in ("gamma", "source")}
+    return {
+        "algorithm": "ppo",
+        "env": env_id,
+        "seed": int(seed),
+        "env_steps": int(env_steps if env_steps is not None else rung["budget"]),
+        "checkpoint_every": int(cfg["ladder"]["ppo_checkpoint_every"]),
+        "gamma": float(rung["ppo"]["gamma"]),
+        "ppo": ppo,
+        "source": rung["ppo"].get("source", "SB3 defaults"),
+        "evaluation": copy.deepcopy(cfg["ladder"]["learner"]["evaluation"]),
     }
 
 

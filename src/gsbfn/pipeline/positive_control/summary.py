@@ -15,9 +15,18 @@ from ...core.stats import success_interval
 
 EPISODE_COLUMNS = ("episode", "env_steps", "steps", "return", "success", "fell", "max_height", "final_height",
                    "final_pitch", "stage")
+GYM_EPISODE_COLUMNS = ("episode", "env_steps", "steps", "return", "terminated")
+"""episodes.csv of our PPO on a ladder rung."""
 STAGES = (1, 2, 3)
 CURVE_COLUMNS = ("env_steps", "steps", "return", "success", "max_height", "stage")
 STAGE_NAMES = {0: "none of i–iii", 1: "i (falls backward)", 2: "ii (rises, falls forward)", 3: "iii (stands)"}
+
+
+def gym_training_summary(rows: list[dict]) -> dict:
+    """What a ladder rung's training episodes reached: their count and the last tenth's mean return."""
+    tenth = rows[-max(1, len(rows) // 10):]
+    return {"episodes": len(rows),
+            "mean_return_last_tenth": float(np.mean([r["return"] for r in tenth])) if rows else None}
 
 
 def training_summary(rows: list[dict]) -> dict:

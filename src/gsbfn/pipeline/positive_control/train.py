@@ -1,6 +1,9 @@
 """One positive-control run: Stable-Baselines3's PPO on the humanoid stand-up environment of the
 GSBFN runs (the same class, built from the same validated section, sensors off as in training),
-with checkpoints, an evaluation of the trained deterministic policy, and its output files.
+with checkpoints, an evaluation of the trained deterministic policy, and its output files. The
+same machinery trains PPO on a ladder rung (a Gymnasium env as `gymnasium.make` gives it, the
+RL Zoo's hyper-parameters, evaluated on the GSBFN runs' evaluation episodes): a spec with an
+`env` id (spec.ladder_spec) is such a run.
 
 Needs the optional `control` extra (torch, Stable-Baselines3): nothing else imports this module
 at module level.
@@ -30,9 +33,8 @@ from ...core.files import atomic_write_bytes, atomic_write_json, atomic_write_pi
 from ...core.provenance import git_revision, package_versions
 from ...run.spec import humanoid_params
 from ...run.trial import task_env
-from ...tasks.humanoid.env import trial_stage
 from .spec import learning_key
-from .summary import EPISODE_COLUMNS, training_summary
+from .summary import EPISODE_COLUMNS, GYM_EPISODE_COLUMNS, gym_training_summary, training_summary
 
 CHECKPOINT = "checkpoint.pkl"
 OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "model.zip", "vecnormalize.pkl", "run.json")
@@ -54,23 +56,28 @@ class Tally:
 
 
 class EpisodeLog(gym.Wrapper):
-    """Directly around one humanoid env: a row per finished episode into the run's Tally (the
-    env's own rewards, not PPO's normalized ones), and the actions of the episode under way, which
-    a resumed run replays on a fresh env to rebuild its state (equal actions give bit-identical
-    trajectories)."""
+    """Directly around one env: a row per finished episode into the run's Tally (the env's own
+    rewards, not PPO's normalized ones), and the actions of the episode under way, which a resumed
+    run replays on a fresh env to rebuild its state (equal actions give bit-identical
+    trajectories). A Gymnasium env draws its start from its generator: the generator's state
+    before each reset (or the reset's seed) is kept too, so that the replay starts where the
+    episode did."""
 
-    def __init__(self, env: gym.Env, rise_height: float, tally: Tally):
+    def __init__(self, env: gym.Env, tally: Tally, random_start: bool = False):
         super().__init__(env)
-        self.rise_height = float(rise_height)
         self.tally = tally
+        self.random_start = random_start
+        self.start = None
         self._begin()
 
     def _begin(self) -> None:
         self.actions: list[np.ndarray] = []
         self.ret = 0.0
-        self.max_y = -np.inf
 
     def reset(self, **kwargs):
+        if self.random_start:
+            gen = self.env.unwrapped._np_random
+            self.start = {"seed": kwargs.get("seed"), "rng": None if gen is None else gen.bit_generator.state}
         out = self.env.reset(**kwargs)
         self._begin()
         return out
@@ -80,41 +87,107 @@ class EpisodeLog(gym.Wrapper):
         obs, r, terminated, truncated, info = self.env.step(u)
         self.actions.append(u)
         self.ret += r
-        self.max_y = max(self.max_y, info["y"])
+        self.observe(info)
         t = self.tally
         t.env_steps += 1
         if terminated or truncated:
-            t.rows.append(episode_row(len(t.rows) + 1, t.env_steps, len(self.actions), self.ret, info, self.max_y,
-                                      self.rise_height))
+            t.rows.append(self.row(len(t.rows) + 1, t.env_steps, info, terminated))
         return obs, r, terminated, truncated, info
 
+    def observe(self, info: dict) -> None:
+        """What a step's info adds to the episode's row (nothing here)."""
+
+    def row(self, n: int, env_steps: int, info: dict, terminated: bool) -> dict:
+        """A finished episode as a row of episodes.csv."""
+        return {"episode": n, "env_steps": env_steps, "steps": len(self.actions), "return": float(self.ret),
+                "terminated": int(terminated)}
+
     def state(self) -> dict:
-        return {"actions": np.array(self.actions).reshape(-1, 3), "ret": self.ret, "max_y": self.max_y}
+        k = self.action_space.shape[0]
+        return {"actions": np.array(self.actions).reshape(-1, k), "ret": self.ret, "start": self.start,
+                **self.extra_state()}
+
+    def extra_state(self) -> dict:
+        return {}
 
     def restore(self, state: dict) -> np.ndarray:
-        """Rebuild the episode under way from its actions (on the env itself, past the tally);
-        the observation it reaches."""
-        obs, _ = self.env.reset()
+        """Rebuild the episode under way from its start and actions (on the env itself, past the
+        tally); the observation it reaches."""
+        start = state.get("start")
+        if start is not None and start["seed"] is None and start["rng"] is not None:
+            self.env.unwrapped.np_random.bit_generator.state = start["rng"]
+        obs, _ = self.env.reset(seed=None if start is None else start["seed"])
+        self.start = start
         for u in state["actions"]:
             obs, *_ = self.env.step(u)
         self.actions = [np.array(u) for u in state["actions"]]
-        self.ret, self.max_y = state["ret"], state["max_y"]
+        self.ret = state["ret"]
+        self.restore_extra(state)
         return obs
+
+    def restore_extra(self, state: dict) -> None:
+        pass
+
+
+class HumanoidEpisodeLog(EpisodeLog):
+    """The humanoid's rows: the measures of trials.csv (breast height, pitch, fall, Fig. 10's stage)."""
+
+    def __init__(self, env: gym.Env, rise_height: float, tally: Tally):
+        self.rise_height = float(rise_height)
+        super().__init__(env, tally)
+
+    def _begin(self) -> None:
+        super()._begin()
+        self.max_y = -np.inf
+
+    def observe(self, info: dict) -> None:
+        self.max_y = max(self.max_y, info["y"])
+
+    def row(self, n: int, env_steps: int, info: dict, terminated: bool) -> dict:
+        return episode_row(n, env_steps, len(self.actions), self.ret, info, self.max_y, self.rise_height)
+
+    def extra_state(self) -> dict:
+        return {"max_y": self.max_y}
+
+    def restore_extra(self, state: dict) -> None:
+        self.max_y = state["max_y"]
 
 
 def episode_row(n: int, env_steps: int, steps: int, ret: float, info: dict, max_y: float, rise_height: float) -> dict:
     """A finished episode as a row of episodes.csv (the same measures as trials.csv's)."""
+    from ...tasks.humanoid.env import trial_stage
+
     fell, success, pitch = bool(info["fell"]), bool(info["success"]), float(info["pitch"])
     return {"episode": n, "env_steps": env_steps, "steps": steps, "return": float(ret), "success": int(success),
             "fell": int(fell), "max_height": float(max_y), "final_height": float(info["y"]), "final_pitch": pitch,
             "stage": trial_stage(fell, pitch, float(max_y), success, rise_height)}
 
 
+def normalized(venv, obs):
+    """An observation as the policy sees it (VecNormalize's running statistics, if any)."""
+    return venv.normalize_obs(obs) if isinstance(venv, VecNormalize) else obs
+
+
+def is_ladder(spec: dict) -> bool:
+    """A ladder rung's run (a Gymnasium env), not the humanoid's positive control."""
+    return "env" in spec
+
+
 def make_env(spec: dict, tally: Tally) -> tuple[gym.Env, EpisodeLog]:
-    """The GSBFN runs' environment (run/trial.py's task_env) with its action rescaled to [-1, 1]."""
+    """The humanoid: the GSBFN runs' environment (run/trial.py's task_env) with its action rescaled
+    to [-1, 1]. A rung: the Gymnasium env as it is (as the RL Zoo trains it)."""
+    if is_ladder(spec):
+        from ...tasks.external import make_box_env
+
+        log = EpisodeLog(make_box_env(spec["env"]).env, tally, random_start=True)
+        return log, log
     env = task_env("humanoid", humanoid_params(spec["humanoid"]))
-    log = EpisodeLog(env, spec["humanoid"]["env"]["rise_height"], tally)
+    log = HumanoidEpisodeLog(env, spec["humanoid"]["env"]["rise_height"], tally)
     return gym.wrappers.RescaleAction(log, -1.0, 1.0), log
+
+
+def label(spec: dict) -> str:
+    return f"ladder/{spec['env']}/ppo" if is_ladder(spec) else f"positive_control/{spec['reading']}"
 
 
 def build(spec: dict):
@@ -123,15 +196,22 @@ def build(spec: dict):
     p = spec["ppo"]
     tally = Tally()
     envs = [make_env(spec, tally) for _ in range(p["n_envs"])]
-    venv = VecNormalize(DummyVecEnv([lambda e=e: e for e, _ in envs]), norm_obs=p["normalize_observation"],
-                        norm_reward=p["normalize_reward"], clip_obs=OBS_CLIP, clip_reward=REWARD_CLIP,
-                        gamma=spec["gamma"])
+    # (a rung's `normalize` is the RL Zoo's: observations and rewards; without it, no VecNormalize)
+    norm_obs = p.get("normalize_observation", p.get("normalize", False))
+    norm_reward = p.get("normalize_reward", p.get("normalize", False))
+    venv = DummyVecEnv([lambda e=e: e for e, _ in envs])
+    if norm_obs or norm_reward or not is_ladder(spec):
+        venv = VecNormalize(venv, norm_obs=norm_obs, norm_reward=norm_reward, clip_obs=OBS_CLIP,
+                            clip_reward=REWARD_CLIP, gamma=spec["gamma"])
     arch = list(p["net_arch"])
+    policy_kwargs = {"net_arch": {"pi": arch, "vf": arch}, "log_std_init": p["log_std_init"]}
+    if "ortho_init" in p:
+        policy_kwargs["ortho_init"] = p["ortho_init"]
+    sde = {"use_sde": True, "sde_sample_freq": p.get("sde_sample_freq", -1)} if p.get("use_sde") else {}
     model = PPO("MlpPolicy", venv, learning_rate=p["learning_rate"], n_steps=p["n_steps"],
                 batch_size=p["batch_size"], n_epochs=p["n_epochs"], gamma=spec["gamma"], gae_lambda=p["gae_lambda"],
                 clip_range=p["clip_range"], ent_coef=p["ent_coef"], vf_coef=p["vf_coef"],
-                max_grad_norm=p["max_grad_norm"],
-                policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "log_std_init": p["log_std_init"]},
+                max_grad_norm=p["max_grad_norm"], policy_kwargs=policy_kwargs, **sde,
                 seed=spec["seed"], device="cpu", verbose=0)
     return model, venv, tally, [log for _, log in envs]
 
@@ -147,7 +227,8 @@ def deterministic_torch() -> None:
 
 
 # ---------------------------------------------------------------------- checkpoints
-def _state(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], key: str, wall_s: float) -> dict:
+def _state(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], key: str, wall_s: float,
+           rollout_start: bool = True) -> dict:
     """Everything the rest of the run depends on, taken between two rollouts."""
     return {
         "key": key,
@@ -159,14 +240,39 @@ def _state(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog],
         "optimizer": model.policy.optimizer.state_dict(),
         "last_obs": np.array(model._last_obs),
         "last_episode_starts": np.array(model._last_episode_starts),
-        "vecnormalize": {"obs_rms": venv.obs_rms, "ret_rms": venv.ret_rms, "returns": np.array(venv.returns),
-                         "old_obs": np.array(venv.old_obs), "old_reward": np.array(venv.old_reward)},
+        "vecnormalize": None if not isinstance(venv, VecNormalize) else {
+            "obs_rms": venv.obs_rms, "ret_rms": venv.ret_rms, "returns": np.array(venv.returns),
+            "old_obs": np.array(venv.old_obs), "old_reward": np.array(venv.old_reward)},
         "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()},
         "rows": list(tally.rows),
         "env_steps": tally.env_steps,
         "episodes_under_way": [log.state() for log in logs],
+        # gSDE's matrices of the rollout starting now (None at the end of a run: the next rollout draws its own)
+        "sde": _sde_state(model) if rollout_start else None,
         "wall_s": wall_s,
     }
+
+
+def _sde_state(model: PPO) -> dict | None:
+    """gSDE's noise matrices, drawn at the start of the rollout the checkpoint is taken at."""
+    if not model.use_sde:
+        return None
+    ad = model.policy.action_dist
+    return {"mat": ad.exploration_mat.clone(), "mats": ad.exploration_matrices.clone(), "dist": ad.weights_dist}
+
+
+def resume_rollout(model: PPO, state: dict) -> None:
+    """At the first rollout of a sitting resumed from a checkpoint taken at a rollout's start, with
+    gSDE: SB3 has just drawn new noise matrices (with the generator as the checkpoint left it, so
+    not the checkpoint's); put back the checkpoint's matrices and the generator's state after they
+    were drawn, as an uninterrupted run has them here. (A run's end state holds none: the rollout
+    after it draws its own, as it does here.)"""
+    sde = state.get("sde")
+    if sde is None:
+        return
+    ad = model.policy.action_dist
+    ad.exploration_mat, ad.exploration_matrices, ad.weights_dist = sde["mat"], sde["mats"], sde["dist"]
+    torch.set_rng_state(state["rng"]["torch"])
 
 
 def save_checkpoint(out: Path, state: dict) -> None:
@@ -201,17 +307,20 @@ def restore(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog]
     model._last_obs = np.array(state["last_obs"])
     model._last_episode_starts = np.array(state["last_episode_starts"])
     vn = state["vecnormalize"]
-    venv.obs_rms, venv.ret_rms = vn["obs_rms"], vn["ret_rms"]
-    venv.returns, venv.old_obs, venv.old_reward = vn["returns"], vn["old_obs"], vn["old_reward"]
+    if vn is not None:
+        venv.obs_rms, venv.ret_rms = vn["obs_rms"], vn["ret_rms"]
+        venv.returns, venv.old_obs, venv.old_reward = vn["returns"], vn["old_obs"], vn["old_reward"]
+    raw_obs = venv.old_obs if vn is not None else model._last_obs  # the envs' own observations
     replayed = np.array([log.restore(under_way) for log, under_way in zip(logs, state["episodes_under_way"],
                                                                            strict=True)])
-    deviation = float(np.max(np.abs(replayed - venv.old_obs)))
+    deviation = float(np.max(np.abs(replayed - raw_obs)))
     if deviation and len(logs) == 1:  # one env alone in the process replays bit-identically
         raise RestoreError(f"replaying the episode under way did not rebuild the env's state (observation off "
                            f"by {deviation:.3g}): delete {CHECKPOINT} to start the run over")
     if deviation:  # the policy's next input is where the envs are now
-        venv.old_obs = replayed
-        model._last_obs = venv.normalize_obs(replayed)
+        if vn is not None:
+            venv.old_obs = replayed
+        model._last_obs = normalized(venv, replayed)
     tally.rows, tally.env_steps = list(state["rows"]), state["env_steps"]
     torch.set_rng_state(state["rng"]["torch"])
     np.random.set_state(state["rng"]["numpy"])
@@ -223,20 +332,22 @@ class _Checkpoints(BaseCallback):
     """Saves the state at the start of the first rollout past each multiple of `every` env steps
     (the previous rollout trained on, the buffer empty), and prints a progress line."""
 
-    def __init__(self, every: int, save, progress):
+    def __init__(self, every: int, save, progress, first=None):
         super().__init__()
-        self.every, self.save, self.progress = every, save, progress
+        self.every, self.save, self.progress, self.first = every, save, progress, first
         self.next_at = None
 
     def _on_rollout_start(self) -> None:
         n = self.model.num_timesteps
         if self.next_at is None:  # the first rollout of this sitting: nothing new to save
             self.next_at = (n // self.every + 1) * self.every
+            if self.first is not None:
+                self.first()
             return
         if n >= self.next_at:
             self.next_at = (n // self.every + 1) * self.every
-            self.save()
             self.progress()
+            self.save()
 
     def _on_step(self) -> bool:
         return True
@@ -244,8 +355,12 @@ class _Checkpoints(BaseCallback):
 
 # ---------------------------------------------------------------------- evaluation
 def evaluate(model: PPO, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
-    """One episode of the trained policy without exploration (its mean action) from the fixed
-    start on a fresh env: what it reaches, and its trajectory (breast height, reward, action)."""
+    """The trained policy without exploration (its mean action) on a fresh env. The humanoid: one
+    episode from the fixed start, what it reaches and its trajectory (breast height, reward,
+    action). A rung: the GSBFN runs' evaluation episodes (the k-th reset with seed + k), their
+    returns and lengths."""
+    if is_ladder(spec):
+        return _evaluate_episodes(model, venv, spec), {}
     tally = Tally()
     env, log = make_env(spec, tally)
     obs, _ = env.reset()
@@ -253,7 +368,7 @@ def evaluate(model: PPO, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
     terminated = truncated = False
     info: dict = {}
     while not (terminated or truncated):
-        a, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
+        a, _ = model.predict(normalized(venv, obs), deterministic=True)
         obs, r, terminated, truncated, info = env.step(a)
         ys.append(info["y"])
         rewards.append(r)
@@ -265,6 +380,20 @@ def evaluate(model: PPO, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
     result["success"], result["fell"] = bool(result["success"]), bool(result["fell"])
     traj = {"y": np.array(ys), "reward": np.array(rewards), "action": np.array(actions), "pitch": np.array(pitches)}
     return result, traj
+
+
+def _evaluate_episodes(model: PPO, venv: VecNormalize, spec: dict) -> dict:
+    ev = spec["evaluation"]
+    tally = Tally()
+    env, _ = make_env(spec, tally)
+    for k in range(ev["episodes"]):
+        obs, _ = env.reset(seed=ev["seed"] + k)
+        terminated = truncated = False
+        while not (terminated or truncated):
+            a, _ = model.predict(normalized(venv, obs), deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(a)
+    returns = [r["return"] for r in tally.rows]
+    return {"returns": returns, "steps": [r["steps"] for r in tally.rows], "mean_return": float(np.mean(returns))}
 
 
 # ---------------------------------------------------------------------- the run
@@ -285,9 +414,9 @@ def _versions() -> dict:
     return out
 
 
-def _csv_bytes(rows: list[dict]) -> bytes:
+def _csv_bytes(rows: list[dict], columns=EPISODE_COLUMNS) -> bytes:
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=EPISODE_COLUMNS, lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
     w.writeheader()
     for r in rows:
         w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
@@ -307,7 +436,8 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
         (out / name).unlink(missing_ok=True)
     deterministic_torch()
     budget, key = int(spec["env_steps"]), learning_key(spec)
-    tag = f"[positive_control/{spec['reading']}/seed{spec['seed']}]"
+    tag = f"[{label(spec)}/seed{spec['seed']}]"
+    ladder = is_ladder(spec)
 
     model, venv, tally, logs = build(spec)
     state = load_checkpoint(out, key, budget)
@@ -322,49 +452,65 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
     def elapsed() -> float:
         return earlier_s + time.perf_counter() - t0
 
-    def save():
-        save_checkpoint(out, _state(model, venv, tally, logs, key, elapsed()))
+    timeline = [] if state is None else list(state.get("timeline", []))  # (episodes, env steps, seconds)
+
+    def save(rollout_start: bool = True):
+        save_checkpoint(out, {**_state(model, venv, tally, logs, key, elapsed(), rollout_start),
+                              "timeline": list(timeline)})
 
     def report():
+        timeline.append([len(tally.rows), model.num_timesteps, round(elapsed(), 3)])
         if progress is None:
             return
         rows = tally.rows[-50:]
         n, spent = model.num_timesteps, elapsed()
-        recent = (f"last {len(rows)} episodes: stood {sum(r['success'] for r in rows)}, steps "
-                  f"{np.mean([r['steps'] for r in rows]):.0f}, max height {max(r['max_height'] for r in rows):.3f} m"
-                  if rows else "no episode finished yet")
+        if not rows:
+            recent = "no episode finished yet"
+        elif ladder:
+            recent = f"last {len(rows)} episodes: return {np.mean([r['return'] for r in rows]):.4g}"
+        else:
+            recent = (f"last {len(rows)} episodes: stood {sum(r['success'] for r in rows)}, steps "
+                      f"{np.mean([r['steps'] for r in rows]):.0f}, max height {max(r['max_height'] for r in rows):.3f} m")
         print(f"{tag} env steps {n}/{budget}: {len(tally.rows)} episodes; {recent}; {1e6 * spent / max(1, n):.0f} "
               f"us/step", file=progress, flush=True)
 
     if model.num_timesteps < budget:
+        first = None if state is None else (lambda: resume_rollout(model, state))
         model.learn(total_timesteps=budget - model.num_timesteps, callback=_Checkpoints(spec["checkpoint_every"],
-                    save, report), log_interval=None, reset_num_timesteps=state is None)
-        save()  # the end state, from which a larger budget extends the run
+                    save, report, first), log_interval=None, reset_num_timesteps=state is None)
+        save(rollout_start=False)  # the end state, from which a larger budget extends the run
     report()
     steps = model.num_timesteps
     learn_s = elapsed()
 
     evaluation, traj = evaluate(model, venv, spec)
-    if progress is not None:
+    if progress is not None and ladder:
+        print(f"{tag} evaluation: mean return {evaluation['mean_return']:.6g} over {len(evaluation['returns'])} episodes",
+              file=progress, flush=True)
+    elif progress is not None:
         print(f"{tag} evaluation: stands {evaluation['success']}, steps {evaluation['steps']}, max height "
               f"{evaluation['max_height']:.3f} m, stage {evaluation['stage']}", file=progress, flush=True)
 
     model_buf = io.BytesIO()
     model.save(model_buf)
-    atomic_write_bytes(out / "episodes.csv", _csv_bytes(tally.rows))
+    atomic_write_bytes(out / "episodes.csv", _csv_bytes(tally.rows, GYM_EPISODE_COLUMNS if ladder else EPISODE_COLUMNS))
     atomic_write_json(out / "evaluation.json", evaluation)
-    atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
+    if not ladder:
+        atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
     atomic_write_bytes(out / "model.zip", model_buf.getvalue())
-    atomic_write_bytes(out / "vecnormalize.pkl", pickle.dumps(venv, protocol=pickle.HIGHEST_PROTOCOL))
+    if isinstance(venv, VecNormalize):
+        atomic_write_bytes(out / "vecnormalize.pkl", pickle.dumps(venv, protocol=pickle.HIGHEST_PROTOCOL))
     wall = time.perf_counter() - t0
     total = elapsed()
     run = {
-        "algorithm": spec["algorithm"], "reading": spec["reading"], "seed": spec["seed"],
+        "algorithm": spec["algorithm"], "seed": spec["seed"],
+        **({"env": spec["env"]} if ladder else {"reading": spec["reading"]}),
         "spec": spec,
         "env_steps": steps,
         "episodes": len(tally.rows),
         "evaluation": evaluation,
-        "training": training_summary(tally.rows),
+        "training": gym_training_summary(tally.rows) if ladder else training_summary(tally.rows),
+        "timeline": timeline,
         "versions": _versions(),
         "code_revision": git_revision(),
         "machine": _machine(),
