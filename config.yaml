@@ -238,11 +238,11 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
   tuning:            # chosen per rung and method on these seeds (never evaluation seeds), from this grid
     seeds: [1001, 1002]
     grid:
-      shape_scale: [0.5, 1.0, 2.0]
-      agent.noise.sigma: [0.3, 1.0]
-      agent.gamma: [0.9, 0.99]
-      network.delta_max: [0.1, 0.5]   # on the learner's rewards (random-policy RMS 1)
-      network.T_erase: [100, 1000]
+      - {key: shape_scale, values: [0.5, 1.0, 2.0]}
+      - {key: agent.noise.sigma, values: [0.3, 1.0]}
+      - {key: agent.gamma, values: [0.9, 0.99]}
+      - {key: network.delta_max, values: [0.5]}   # the paper's, on the learner's rewards (random-policy RMS 1): fixed for cost
+      - {key: network.T_erase, values: [100, 1000]}
   ppo_seeds: 3
   ppo_checkpoint_every: 50000
   learns: {margin: 0.1, random_episodes: 100}

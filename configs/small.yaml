@@ -23,3 +23,21 @@ humanoid_map:          # `snakemake -j2 humanoid_map --configfile configs/small.
     - {name: faithful, set: {}}
     - {name: rate-gamma-s, about: "the running term a rate, gamma per second", set: {env: {reward_scale: rate}, agent: {gamma_per: second}}}
   protocol: [rate-gamma-s]
+ladder:                # `snakemake -j2 ladder --configfile configs/small.yaml`: a smoke ladder (a few minutes)
+  seeds: 1
+  ppo_seeds: 1
+  ppo_checkpoint_every: 1000
+  learner:
+    checkpoint_every: 2
+    calibration: {episodes: 3, seed: 0}
+    evaluation: {episodes: 2, seed: 1000000}
+  tuning:
+    seeds: [1001]
+    grid: [{key: shape_scale, values: [1.0]}, {key: agent.noise.sigma, values: [0.3, 1.0]}]
+  learns: {margin: 0.1, random_episodes: 5}
+  rungs:
+    - {env: MountainCarContinuous-v0, dim: 2, budget: 2000, threshold: 90, ppo: {n_steps: 256, batch_size: 64}}
+    - {env: Pendulum-v1, dim: 3, budget: 1000, threshold: -400, anchors: [{algorithm: TD3, score: -152, steps: 20000}], ppo: {n_steps: 256}}
+    - {env: InvertedPendulum-v5, dim: 4, budget: 1000, extra: mujoco, threshold: 950, ppo: {n_steps: 256}}
+    - {env: Swimmer-v5, dim: 8, budget: 2000, extra: mujoco, threshold: 360, ppo: {n_steps: 256}}
+    - {env: InvertedDoublePendulum-v5, dim: 9, budget: 1000, extra: mujoco, threshold: 9100, ppo: {n_steps: 256}}

@@ -197,3 +197,4 @@ def get_ladder_run_files():
 def get_ladder_runtime(env_id, budget_key):
     """Minutes a ladder training job may run (SLURM `runtime`)."""
     return int(10 + 3 * LADDER_STEP_SECONDS * get_rung(env_id)[budget_key] / 60)
+LADDER_PROJECT = [t for t in config["ladder"]["project_rungs"] if t in TASKS]

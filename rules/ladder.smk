@@ -152,3 +152,61 @@ rule ladder_runs:
     input:
         rules.ladder_tuning.input,
         get_ladder_run_files(),
+
+
+rule ladder_config:
+    # The ladder section: the aggregate reads which rungs, methods and seeds to expect.
+    output:
+        f"{LADDER}/config.yaml",
+    params:
+        section=lambda w: {"first_seed": config["first_seed"], "ladder": config["ladder"]},
+    log:
+        f"{RESULTS}/logs/ladder/config.log",
+    run:
+        gconf.write_yaml(params.section, output[0])
+
+
+rule ladder_aggregate:
+    input:
+        config=f"{LADDER}/config.yaml",
+        runs=rules.ladder_runs.input,
+        tables=[f"{LADDER}/{r}/{m}/tuning.json" for r in LADDER_RUNGS for m in get_ladder_methods(r)],
+    output:
+        summary=f"{LADDER}/summary.json",
+        curves=f"{LADDER}/curves.npz",
+    log:
+        f"{RESULTS}/logs/ladder/aggregate.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/ladder/aggregate.tsv"
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn ladder aggregate --config {input.config} --root {LADDER}"
+        " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
+
+
+rule ladder_report:
+    input:
+        summary=f"{LADDER}/summary.json",
+        curves=f"{LADDER}/curves.npz",
+        project=[f"{RESULTS}/{t}/summary.json" for t in LADDER_PROJECT],
+    output:
+        table=report(f"{REPORT}/ladder.md", caption="../report/ladder.rst", category="Ladder"),
+        figure=report(f"{FIGURES}/ladder.png", caption="../report/ladder.rst", category="Ladder"),
+    params:
+        project=" ".join(f"--project {t} {RESULTS}/{t}/summary.json" for t in LADDER_PROJECT),
+    log:
+        f"{RESULTS}/logs/ladder/report.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn ladder report --summary {input.summary} --curves {input.curves} {params.project}"
+        " --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
+
+
+rule ladder:
+    # The aggregate is a target too: with the report and figure committed, a fresh clone (no
+    # results/) must still train rather than find nothing to do.
+    input:
+        rules.ladder_report.output,
+        rules.ladder_aggregate.output,

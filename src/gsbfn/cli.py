@@ -9,6 +9,11 @@
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--config FILE]
   gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE] [--note TEXT]
+  gsbfn ladder select --runs DIR... --out-config FILE --out-table FILE
+  gsbfn ladder random --env ID --out FILE [--config FILE]
+  gsbfn ladder ppo --env ID --seed N --out DIR [--config FILE] [--env-steps N]
+  gsbfn ladder aggregate --root DIR --out-summary FILE --out-curves FILE [--config FILE]
+  gsbfn ladder report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--project TASK SUMMARY]...
 
 Bad arguments and bad configuration values end with a one-paragraph message and exit status 2;
 a numerical fault (NaN, a unit cap, a diverged simulation) with one naming trial, step and network, status 3.
@@ -141,6 +146,18 @@ def _add_ladder(sub):
     pp.add_argument("--out", required=True, type=Path, help="run directory to write")
     pp.add_argument("--env-steps", type=_pos_int("--env-steps"), default=None, help="override the rung's budget")
     pp.add_argument("--quiet", action="store_true", help="no progress lines")
+    ag = lds.add_parser("aggregate", help="every rung's runs into summary.json and curves.npz")
+    ag.add_argument("--config", type=Path, default=None, help="the ladder's configuration")
+    ag.add_argument("--root", required=True, type=Path, help="the folder holding one folder per rung")
+    ag.add_argument("--out-summary", required=True, type=Path)
+    ag.add_argument("--out-curves", required=True, type=Path)
+    rp = lds.add_parser("report", help="write ladder.md and its figure")
+    rp.add_argument("--summary", required=True, type=Path)
+    rp.add_argument("--curves", required=True, type=Path)
+    rp.add_argument("--out-md", required=True, type=Path)
+    rp.add_argument("--out-figure", required=True, type=Path)
+    rp.add_argument("--project", nargs=2, action="append", default=[], metavar=("TASK", "SUMMARY"),
+                    help="a project task's main summary.json, shown as a rung (repeatable)")
 
 
 def _add_positive_control(sub):
@@ -242,7 +259,28 @@ def _ladder(args) -> int:
             raise UsageError(f"--runs: {exc}") from None
         print(f"{table['env']}/{table['method']}: {table['selected']}")
         return 0
+    if args.ladder_command == "report":
+        from .pipeline.ladder.report import write_report
+
+        for flag, path in [("--summary", args.summary), ("--curves", args.curves)] + \
+                [(f"--project {t}", p) for t, p in args.project]:
+            if not path.exists():
+                raise UsageError(f"{flag} {path}: no such file")
+        bad = [t for t, _ in args.project if t not in C.TASKS]
+        if bad:
+            raise UsageError(f"--project {bad[0]}: not a task ({', '.join(C.TASKS)})")
+        write_report(args.summary, args.curves, args.out_md, args.out_figure,
+                     project_summaries={t: Path(p) for t, p in args.project})
+        return 0
     cfg = C.load(args.config)
+    if args.ladder_command == "aggregate":
+        from .pipeline.ladder.summary import aggregate
+
+        try:
+            aggregate(cfg, args.root, args.out_summary, args.out_curves)
+        except FileNotFoundError as exc:
+            raise UsageError(f"--root {args.root}: a run is missing ({exc.filename})") from None
+        return 0
     rung = C.ladder_rung(cfg, args.env)
     if rung is None:
         raise UsageError(f"--env {args.env}: not a rung of ladder.rungs "

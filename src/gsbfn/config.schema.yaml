@@ -773,15 +773,18 @@ properties:
             uniqueItems: true
             default: [1001, 1002]
           grid:
-            description: "Dotted keys of ladder.learner, each with its values; the cells are every combination."
-            type: object
-            additionalProperties: {type: array, minItems: 1, items: {type: [number, string, boolean]}}
+            description: >
+              The grid's axes, each a dotted key of ladder.learner with its values (a list, so that a
+              --configfile replaces the whole grid); the cells are every combination.
+            type: array
+            minItems: 1
+            items: {$ref: "#/$defs/map_axis"}
             default:
-              shape_scale: [0.5, 1.0, 2.0]
-              agent.noise.sigma: [0.3, 1.0]
-              agent.gamma: [0.9, 0.99]
-              network.delta_max: [0.1, 0.5]
-              network.T_erase: [100, 1000]
+              - {key: shape_scale, values: [0.5, 1.0, 2.0]}
+              - {key: agent.noise.sigma, values: [0.3, 1.0]}
+              - {key: agent.gamma, values: [0.9, 0.99]}
+              - {key: network.delta_max, values: [0.5]}
+              - {key: network.T_erase, values: [100, 1000]}
       ppo_seeds: {description: "Runs of our own PPO per rung (SB3, the positive control's machinery; needs the control extra).", type: integer, minimum: 0, default: 3}
       ppo_checkpoint_every: {description: "A PPO run saves its whole state every this many env steps.", type: integer, minimum: 1, default: 50000}
       learns:

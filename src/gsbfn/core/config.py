@@ -250,7 +250,7 @@ def _check_ladder(lad: dict):
     if "shape" in lad["learner"]["network"]:
         raise ConfigError("ladder.learner.network.shape: M is set by the rule M_i = shape_scale / spread_i "
                           "(ladder.learner.shape_scale); leave shape out")
-    for key, values in lad["tuning"]["grid"].items():
+    for key, values in grid_axes(lad["tuning"]["grid"]):
         try:
             current = _get_key(lad["learner"], key)
         except (KeyError, TypeError):
@@ -403,6 +403,20 @@ LADDER_GRID_IGNORES = ELIMINATION_KEYS + ("network.delta_max", "network.allocati
 """Keys of ladder.learner the grid baseline never reads (it neither allocates nor eliminates)."""
 
 
+def grid_axes(grid) -> list[tuple[str, list]]:
+    """ladder.tuning.grid as (key, values) pairs. (Runs made before the grid became a list of axes
+    recorded it as a mapping of key to values: read either.)"""
+    if isinstance(grid, dict):
+        return list(grid.items())
+    return [(a["key"], list(a["values"])) for a in grid]
+
+
+def grid_values(cfg: dict) -> dict:
+    """A run's values of the tuning grid's keys, read off its (resolved) configuration."""
+    lad = cfg["ladder"]
+    return {k: _get_key(lad["learner"], k) for k, _ in grid_axes(lad["tuning"]["grid"])}
+
+
 def ladder_methods(cfg: dict, rung: dict) -> list[str]:
     """The methods run on a rung: ladder.methods, and the grid where the state is small enough."""
     lad = cfg["ladder"]
@@ -414,7 +428,7 @@ def ladder_cells(cfg: dict, method: str) -> list[dict]:
     less the keys the method never reads (ELIMINATION_KEYS for A-GSBFN, LADDER_GRID_IGNORES for the
     grid), each distinct cell once, in the grid's order: [{"name", "set"}] (set: a partial
     ladder.learner)."""
-    grid = cfg["ladder"]["tuning"]["grid"]
+    grid = dict(grid_axes(cfg["ladder"]["tuning"]["grid"]))
     ignored = {"a": ELIMINATION_KEYS, "grid": LADDER_GRID_IGNORES}.get(method, ())
     keys = [k for k in grid if k not in ignored]
     cells: dict = {}

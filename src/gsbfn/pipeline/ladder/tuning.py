@@ -11,12 +11,6 @@ from ...core import config as C
 from ...core.files import atomic_write_json
 
 
-def _cell_values(cfg: dict) -> dict:
-    """A tuning run's values of the grid's keys, read off its own configuration."""
-    lad = cfg["ladder"]
-    return {k: C._get_key(lad["learner"], k) for k in lad["tuning"]["grid"]}
-
-
 def select(run_dirs: list[Path]) -> tuple[dict, dict]:
     """The tuning runs of one (rung, method), each in .../{cell}/seed{N}: the chosen cell's
     configuration (what the evaluation runs read) and the table of every cell."""
@@ -29,7 +23,7 @@ def select(run_dirs: list[Path]) -> tuple[dict, dict]:
             env, method = run["env"], run["method"]
         if (run["env"], run["method"]) != (env, method):
             raise ValueError(f"{d}: a run of {run['env']}/{run['method']}, the others are of {env}/{method}")
-        cell = cells.setdefault(d.parent.name, {"cell": d.parent.name, "values": _cell_values(run["config"]),
+        cell = cells.setdefault(d.parent.name, {"cell": d.parent.name, "values": C.grid_values(run["config"]),
                                                 "learner": run["config"]["ladder"]["learner"],
                                                 "grid_max_dim": run["config"]["ladder"]["grid_max_dim"],
                                                 "seeds": [], "final_return": [], "n_actor": [], "n_critic": [],

@@ -1,0 +1,392 @@
+"""paper_report/ladder.md and figures/ladder.png from the ladder's summary (summary.py), with the
+project's own maze and humanoid as rungs from their main runs' summaries. Every number is computed
+here from those files; only the prose around the numbers is fixed text."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ...core.config import ELIMINATION_KEYS, LADDER_GRID_IGNORES
+from ...core.files import atomic_write_bytes
+from ...core.provenance import describe
+from ...core.stats import Estimate, difference_interval, mean_interval, success_interval, verdict
+
+NAMES = {"a": "A-GSBFN", "ae": "AE-GSBFN", "grid": "fixed grid", "ppo": "our PPO"}
+GSBFN = ("a", "ae", "grid")
+PROJECT_DIMS = {"maze": 2, "humanoid": 8}
+PROJECT_NAMES = {"maze": "the maze (Sec. 4.1)", "humanoid": "the humanoid (Sec. 4.2)"}
+
+
+def _n(v: float | None) -> str:
+    """A return or a count, to the digits it deserves."""
+    if v is None or not np.isfinite(v):
+        return "–"
+    a = abs(v)
+    return f"{v:.0f}" if a >= 100 else (f"{v:.1f}" if a >= 10 else f"{v:.2f}")
+
+
+def _est(e: Estimate) -> str:
+    return f"{_n(e.value)} [{_n(e.low)}, {_n(e.high)}]"
+
+
+def _median(xs) -> float | None:
+    xs = [x for x in xs if x is not None]
+    return float(np.median(xs)) if xs else None
+
+
+def reference(rung: dict) -> tuple[float, str]:
+    """The best published anchor or our PPO's mean final return, whichever is higher, and what it is."""
+    cands = [(a["score"], f"{a['algorithm']} ({a.get('source', 'published')})") for a in rung["anchors"]]
+    if "ppo" in rung["methods"]:
+        cands.append((float(np.mean(rung["methods"]["ppo"]["final_return"])), "our PPO's mean"))
+    if not cands:
+        return float("nan"), "none"
+    return max(cands, key=lambda c: c[0])
+
+
+def learns(rung: dict, method: str, margin: float, seed: int = 0) -> dict:
+    """The stated test: the 95 % interval of (mean final return - the random policy's mean) lies
+    above margin x (reference - random)."""
+    ref, _ = reference(rung)
+    rand = np.asarray(rung["random"]["returns"], dtype=float)
+    final = np.asarray(rung["methods"][method]["final_return"], dtype=float)
+    gain = difference_interval(final, rand, seed=seed)
+    need = margin * (ref - rand.mean())
+    ok = bool(np.isfinite(need) and need > 0 and gain.low > need)
+    return {"gain": gain, "need": need, "learns": ok,
+            "fraction": (final.mean() - rand.mean()) / (ref - rand.mean()) if ref > rand.mean() else float("nan")}
+
+
+def _rows_by_dim(summary: dict) -> list[dict]:
+    return sorted(summary["rungs"], key=lambda r: (r["dim"], r["budget"]))
+
+
+# ---------------------------------------------------------------------- tables
+def returns_table(summary: dict) -> list[str]:
+    L = ["| rung | state dim | budget (env steps) | random policy | A-GSBFN | AE-GSBFN | fixed grid | our PPO | "
+         "RL Zoo (best published) | AE − A | verdict |", "|---" * 11 + "|"]
+    for i, r in enumerate(_rows_by_dim(summary)):
+        m = r["methods"]
+        cell = {k: (f"{_est(mean_interval(m[k]['final_return'], seed=i))} ({len(m[k]['seeds'])})" if k in m else "–")
+                for k in ("a", "ae", "grid", "ppo")}
+        zoo = max(r["anchors"], key=lambda a: a["score"]) if r["anchors"] else None
+        zoo_s = f"{_n(zoo['score'])} ({zoo['algorithm']}, {zoo.get('steps', '?'):,} steps)" if zoo and "steps" in zoo \
+            else (f"{_n(zoo['score'])} ({zoo['algorithm']})" if zoo else "–")
+        if "a" in m and "ae" in m:
+            d = difference_interval(m["ae"]["final_return"], m["a"]["final_return"], seed=i)
+            diff, v = _est(d), f"**{verdict(True, d)}**"
+        else:
+            diff = v = "–"
+        L.append(f"| {r['env']} | {r['dim']} | {r['budget']:,} | {_n(r['random']['mean_return'])} | {cell['a']} | "
+                 f"{cell['ae']} | {cell['grid']} | {cell['ppo']} | {zoo_s} | {diff} | {v} |")
+    return L
+
+
+def learns_table(summary: dict) -> tuple[list[str], dict]:
+    margin = summary["learns"]["margin"]
+    L = ["| rung | state dim | reference (what it is) | needed gain over random | A-GSBFN | AE-GSBFN | fixed grid | "
+         "our PPO |", "|---" * 8 + "|"]
+    verdicts: dict = {}
+    for i, r in enumerate(_rows_by_dim(summary)):
+        ref, what = reference(r)
+        need = margin * (ref - float(np.mean(r["random"]["returns"])))
+        cells = []
+        for k in ("a", "ae", "grid", "ppo"):
+            if k not in r["methods"]:
+                cells.append("–")
+                continue
+            t = learns(r, k, margin, seed=i)
+            verdicts.setdefault(k, {})[r["env"]] = t["learns"]
+            cells.append(f"{'**yes**' if t['learns'] else 'no'}: {_est(t['gain'])}, {_n(100 * t['fraction'])} % of the way")
+        L.append(f"| {r['env']} | {r['dim']} | {_n(ref)} ({what}) | {_n(need)} | " + " | ".join(cells) + " |")
+    return L, verdicts
+
+
+def units_table(summary: dict) -> list[str]:
+    L = ["| rung | state dim | method | actor units at the end: mean (min–max) | critic | episodes | actor units "
+         "allocated per episode | eliminated per episode | units per 1,000 env steps |", "|---" * 9 + "|"]
+    for r in _rows_by_dim(summary):
+        for k in GSBFN:
+            if k not in r["methods"]:
+                continue
+            e = r["methods"][k]
+            na, nc, ep = np.array(e["n_actor"]), np.array(e["n_critic"]), np.array(e["episodes"], dtype=float)
+            alloc = np.array(e["alloc_actor"]) / ep
+            elim = np.array(e["elim_actor"]) / ep
+            per_k = 1000 * na / np.array(e["env_steps"], dtype=float)
+            L.append(f"| {r['env']} | {r['dim']} | {NAMES[k]} | {_n(na.mean())} ({na.min()}–{na.max()}) | "
+                     f"{_n(nc.mean())} ({nc.min()}–{nc.max()}) | {_n(ep.mean())} | {alloc.mean():.3g} | {elim.mean():.3g} | "
+                     f"{per_k.mean():.3g} |")
+    return L
+
+
+def cost_table(summary: dict) -> list[str]:
+    L = ["| rung | method | µs per env step (median) | training time per run (median) | training time, all runs | "
+         "threshold | runs reaching it in training | env steps to it (median) | seconds to it (median) |",
+         "|---" * 9 + "|"]
+    for r in _rows_by_dim(summary):
+        for k in ("a", "ae", "grid", "ppo"):
+            if k not in r["methods"]:
+                continue
+            e = r["methods"][k]
+            total = sum(s for s in e["train_seconds"] if s is not None)
+            reached = [s for s in e["threshold_steps"] if s is not None]
+            thr = "–" if r["threshold"] is None else _n(r["threshold"])
+            L.append(f"| {r['env']} | {NAMES[k]} | {_n(_median(e['us_per_step']))} | {_n(_median(e['train_seconds']))} s "
+                     f"| {total / 3600:.2f} h | {thr} | {len(reached)}/{len(e['seeds'])} | "
+                     f"{_n(_median(e['threshold_steps'])) if reached else '–'} | "
+                     f"{_n(_median(e['threshold_seconds'])) + ' s' if reached else '–'} |")
+    return L
+
+
+def tuning_tables(summary: dict) -> list[str]:
+    """Per rung, every cell of the grid (a row) and each method's mean final return over the tuning
+    seeds there (a method that does not read a key ran one cell for all its values)."""
+    grid = summary["tuning_grid"]
+    keys = list(grid)
+    L = []
+    for r in _rows_by_dim(summary):
+        methods = list(r["tuning"])
+        L += [f"### {r['env']} (tuning budget {r['tuning_budget']:,} env steps)", "",
+              "| " + " | ".join(keys) + " | " + " | ".join(NAMES[m] for m in methods) + " |",
+              "|---" * (len(keys) + len(methods)) + "|"]
+        for row in itertools.product(*grid.values()):
+            cells = []
+            for m in methods:
+                table = r["tuning"][m]
+                hit = next((c for c in table["cells"]
+                            if all(c["values"][k] == v for k, v in zip(keys, row) if reads(m, k))), None)
+                if hit is None:
+                    cells.append("–")
+                else:
+                    val = _n(hit["mean_final_return"])
+                    cells.append(f"**{val}**" if hit["cell"] == table["selected"] else val)
+            L.append("| " + " | ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in row) + " | "
+                     + " | ".join(cells) + " |")
+        L.append("")
+    return L
+
+
+def reads(method: str, key: str) -> bool:
+    """Whether a method reads a key of ladder.learner (A-GSBFN no elimination key, the grid neither
+    those nor the allocation's)."""
+    return key not in {"a": ELIMINATION_KEYS, "grid": LADDER_GRID_IGNORES}.get(method, ())
+
+
+def project_table(project: dict) -> list[str]:
+    L = ["| rung | state dim | trials per run | A-GSBFN: success (95 % interval) | AE-GSBFN | actor units at the end, "
+         "A / AE (mean) | actor units per trial, A / AE |", "|---" * 7 + "|"]
+    for task, s in project.items():
+        m = s["methods"]
+        cells = []
+        for k in ("a", "ae"):
+            succ = m[k]["success"]
+            e = success_interval(sum(succ), len(succ))
+            cells.append(f"{sum(succ)}/{len(succ)} ({e.value:.2f} [{e.low:.2f}, {e.high:.2f}])")
+        units = " / ".join(_n(float(np.mean(m[k]["n_actor"]))) for k in ("a", "ae"))
+        growth = " / ".join(f"{np.mean(m[k]['n_actor']) / m[k]['trials']:.3g}" for k in ("a", "ae"))
+        L.append(f"| {PROJECT_NAMES[task]} | {PROJECT_DIMS[task]} | {m['a']['trials']:,} | {cells[0]} | {cells[1]} | "
+                 f"{units} | {growth} |")
+    return L
+
+
+# ---------------------------------------------------------------------- prose
+def where_it_stops(summary: dict, verdicts: dict, project: dict) -> list[str]:
+    """Per method, the rungs (by state dimension) where it learns and where it does not, in words."""
+    rungs = _rows_by_dim(summary)
+    lines = []
+    for k in ("a", "ae", "grid", "ppo"):
+        if k not in verdicts:
+            continue
+        yes = [r for r in rungs if verdicts[k].get(r["env"])]
+        no = [r for r in rungs if r["env"] in verdicts[k] and not verdicts[k][r["env"]]]
+        fmt = lambda rs: ", ".join(f"{r['env']} ({r['dim']}-D)" for r in rs) or "none"  # noqa: E731
+        first_fail = no[0]["dim"] if no else None
+        tail = ""
+        if first_fail is not None:
+            above = [r for r in yes if r["dim"] > first_fail]
+            tail = (f" The first rung it fails has a {first_fail}-D state"
+                    + (f"; it learns again above it ({fmt(above)}), so within these budgets the dimension alone does "
+                       "not decide." if above else "; it learns on no rung above it."))
+        lines.append(f"- **{NAMES[k]}** learns on {fmt(yes)}; not on {fmt(no)}.{tail}")
+    for task, s in project.items():
+        rate = {k: sum(s["methods"][k]["success"]) / len(s["methods"][k]["success"]) for k in ("a", "ae")}
+        lines.append(f"- On {PROJECT_NAMES[task]} ({PROJECT_DIMS[task]}-D, the paper's own success test), A-GSBFN "
+                     f"succeeds in {rate['a']:.0%} of its runs and AE-GSBFN in {rate['ae']:.0%}.")
+    return lines
+
+
+def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
+    """What the rungs of the humanoid's dimension say about its failure."""
+    near = [r for r in _rows_by_dim(summary) if r["dim"] >= 8]
+    if not near:
+        return ["No rung has a state as large as the humanoid's (8 entries)."]
+    parts = []
+    for r in near:
+        said = []
+        for k in ("a", "ae"):
+            if k in verdicts and r["env"] in verdicts[k]:
+                t = learns(r, k, summary["learns"]["margin"])
+                said.append(f"{NAMES[k]} {'learns' if verdicts[k][r['env']] else 'does not learn'} "
+                            f"({_n(100 * t['fraction'])} % of the way from the random policy to the reference)")
+        if "ppo" in verdicts and r["env"] in verdicts["ppo"]:
+            said.append(f"our PPO {'learns' if verdicts['ppo'][r['env']] else 'does not learn'}")
+        parts.append(f"on {r['env']} ({r['dim']}-D) " + ", ".join(said))
+    hum = project.get("humanoid")
+    stood = "" if hum is None else (
+        f" On the humanoid itself, A-GSBFN stood in {sum(hum['methods']['a']['success'])} of "
+        f"{len(hum['methods']['a']['success'])} runs and AE-GSBFN in {sum(hum['methods']['ae']['success'])} of "
+        f"{len(hum['methods']['ae']['success'])}, with about {_n(float(np.mean(hum['methods']['a']['n_actor'])))} "
+        "actor units; PPO stood it up in training ([positive_control.md](positive_control.md)).")
+    return ["At the humanoid's state dimension, " + "; ".join(parts) + "." + stood]
+
+
+# ---------------------------------------------------------------------- figure
+def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
+    """One column per rung (by state dimension): the learning curves (mean return of the episodes
+    ending in each fiftieth of the budget, mean and 95 % band over seeds; the random policy and the
+    best published score as lines), and the actor's units."""
+    from ..figures.common import METHOD_STYLE, plt, save
+
+    cv = np.load(curves_path)
+    rungs = _rows_by_dim(summary)
+    fig, axes = plt.subplots(2, len(rungs), figsize=(3.1 * len(rungs), 5.6), squeeze=False)
+    style = dict(METHOD_STYLE)
+    style["ppo"] = {"label": "our PPO", "color": "#27ae60", "linestyle": "-."}
+    for j, r in enumerate(rungs):
+        x = cv[f"{r['env']}__steps"] / 1000.0
+        top, bottom = axes[0, j], axes[1, j]
+        for k in ("a", "ae", "grid", "ppo"):
+            key = f"{r['env']}__{k}__return"
+            if key not in cv:
+                continue
+            y = cv[key]
+            mean = np.nanmean(y, axis=0)
+            half = 1.96 * np.nanstd(y, axis=0, ddof=1) / np.sqrt(np.sum(np.isfinite(y), axis=0)) if len(y) > 1 else 0 * mean
+            st = style[k]
+            top.plot(x, mean, color=st["color"], linestyle=st["linestyle"], label=f"{st['label']} ({len(y)})")
+            top.fill_between(x, mean - half, mean + half, color=st["color"], alpha=0.15, linewidth=0)
+            ukey = f"{r['env']}__{k}__n_actor"
+            if ukey in cv:
+                bottom.plot(x, np.nanmean(cv[ukey], axis=0), color=st["color"], linestyle=st["linestyle"])
+        top.axhline(r["random"]["mean_return"], color="#999999", linewidth=0.8, linestyle="--", label="random policy")
+        if r["anchors"]:
+            best = max(r["anchors"], key=lambda a: a["score"])
+            top.axhline(best["score"], color="#8e44ad", linewidth=0.8, linestyle=":", label=f"{best['algorithm']} (published)")
+        top.set_title(f"{r['env']} ({r['dim']}-D)", fontsize=9)
+        bottom.set_xlabel("env steps [thousands]")
+        if j == 0:
+            top.set_ylabel("return per episode (training)")
+            bottom.set_ylabel("actor units")
+        top.legend(fontsize=6, loc="lower right")
+    fig.tight_layout()
+    save(fig, out_png)
+
+
+# ---------------------------------------------------------------------- the page
+def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
+    lad_rungs = _rows_by_dim(summary)
+    learn_rows, verdicts = learns_table(summary)
+    margin = summary["learns"]["margin"]
+    seeds = summary["seeds"]
+    cal_rows = ["| rung | state dim | random policy's per-step reward RMS | spread of each state entry | M of the "
+                "evaluation runs (A-GSBFN) |", "|---" * 5 + "|"]
+    for r in lad_rungs:
+        c = r["calibration"]
+        shape = r["methods"]["a"]["shape"] if "a" in r["methods"] else []
+        cal_rows.append(f"| {r['env']} | {r['dim']} | {c['reward_rms']:.3g} | {', '.join(f'{v:.3g}' for v in c['spread'])} "
+                        f"| {', '.join(f'{v:.3g}' for v in shape)} |")
+    n_runs = sum(len(m["seeds"]) for r in lad_rungs for m in r["methods"].values())
+    n_tuning = sum(len(c["seeds"]) for r in lad_rungs for t in r["tuning"].values() for c in t["cells"])
+    L = ["# Is the learner sound? A-GSBFN and AE-GSBFN on Gymnasium tasks of rising state dimension", "",
+         f"Generated by `snakemake -j2 ladder` from {n_runs} evaluation runs and {n_tuning} tuning runs "
+         f"(code revision{'s' if len(summary['code_revisions']) > 1 else ''} "
+         f"{', '.join(f'`{v[:12]}`' for v in summary['code_revisions'])}); do not edit by hand.", "",
+         "Between the 2-D maze, which this replication's learner solves, and the 8-D humanoid, which it never "
+         "solves, stand tasks that others have published numbers on. Each rung below is a Gymnasium task trained "
+         "by the very learner of the paper's tasks (`gsbfn train --env ID`: the same compiled Eqs. 1–13), beside the "
+         "RL Baselines3 Zoo's published scores (its `benchmark.md`: one run each, deterministic policy, \"not a "
+         "quantitative benchmark\" in its own words) and our own PPO (Stable-Baselines3 with the Zoo's "
+         "hyper-parameters, at the rung's budget).", "",
+         "## In short", "", *where_it_stops(summary, verdicts, project), "", *humanoid_words(summary, verdicts, project),
+         "", f"![Learning curves and units per rung]({figure_rel})", "",
+         "## The protocol", "",
+         "- **The state and M (Eq. 9).** s(t) is the env's observation. M = diag(C / spread_i), spread_i the standard "
+         "deviation of entry i over random-policy rollouts (uniform actions; 0 for an entry that never moves there). "
+         "C is tuned (below).",
+         "- **The rewards' scale.** The learner sees r(t) × 1 / RMS, RMS the root mean square of the random policy's "
+         "per-step rewards, so that α, β and δ_max act on rewards of one scale whatever the task's units; every "
+         "return reported is the env's own.",
+         "- **The rest of the learner** is the paper's maze setting: β = 0.1, α = 0.02, λ = 0.6, a_min = 0.4, κ = 0.9, "
+         "ε_max = 5, T_add = 100 steps, u_max half the action box, the exploration noise white and Gaussian inside g.",
+         f"- **Tuning.** On the tuning seeds {', '.join(str(s) for s in summary['tuning_seeds'])} (never evaluation "
+         "seeds), each method's cell of the grid below with the best mean final return is chosen, per rung; the "
+         "same grid for every method (a key a method does not read is trained once).",
+         f"- **Evaluation** as the RL Zoo does it: after training, the policy without noise for 10 episodes, the k-th "
+         "reset with seed 1,000,000 + k (the same episodes for every run, PPO's too); a run's final return is their "
+         f"mean. {len(seeds)} evaluation seeds per GSBFN method ({seeds[0]}–{seeds[-1]}).",
+         f"- **Learns** within its budget when the lower end of the 95 % bootstrap interval of (mean final return − "
+         f"the random policy's mean over its {lad_rungs[0]['random']['episodes']} episodes) exceeds {margin:g} × "
+         "(reference − random), the reference being the best of the published scores and our PPO's mean.",
+         "- **AE − A** is judged by the main report's rule: *reproduced* when its 95 % interval lies above 0 (AE "
+         "better, the paper's claim), *not reproduced* when below or when the estimate is not above 0, *partly* "
+         "when it straddles 0 with the estimate above.", "",
+         *cal_rows, "",
+         "## Final return per rung", "",
+         "Mean final return over the seeds with its 95 % bootstrap interval (number of runs in brackets).", "",
+         *returns_table(summary), "",
+         "## Does each method learn within its budget?", "",
+         "Per method: the verdict, the gain over the random policy with its 95 % interval, and how far the mean "
+         "got from the random policy to the reference.", "",
+         *learn_rows, "",
+         "## Units and their growth against the state dimension", "",
+         *units_table(summary), "",
+         "## The project's own tasks as rungs", "",
+         "From the main runs ([README.md](README.md)), with the paper's success tests rather than returns.", "",
+         *project_table(project), "",
+         "## Cost", "",
+         "Training time only (the calibration, the evaluation and writing the files left out), measured on the "
+         "machines below while other jobs shared them; a threshold is reached at the first episode whose last 10 "
+         "training episodes average it.", "",
+         *cost_table(summary), "",
+         "## Tuning", "", *tuning_tables(summary),
+         "## Where the runs ran", "",
+         *[f"- {describe(e)}" for e in summary["environments"]], ""]
+    return "\n".join(L)
+
+
+def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: Path,
+                 project_summaries: dict[str, Path] | None = None) -> None:
+    summary = json.loads(Path(summary_path).read_text())
+    project = {t: json.loads(Path(p).read_text()) for t, p in (project_summaries or {}).items()}
+    plot(summary, curves_path, out_png)
+    rel = os.path.relpath(out_png, Path(out_md).parent)
+    atomic_write_bytes(out_md, ladder_markdown(summary, project, rel).encode())
+
+
+def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> list[str]:
+    """The main report's short section "Is the learner sound?": the answer, and the link."""
+    summary = json.loads(Path(summary_path).read_text())
+    _, verdicts = learns_table(summary)
+    rungs = _rows_by_dim(summary)
+    said = []
+    for k in ("a", "ae"):
+        if k in verdicts:
+            yes = [f"{r['env']} ({r['dim']}-D)" for r in rungs if verdicts[k].get(r["env"])]
+            said.append(f"{NAMES[k]} learns on {len(yes)} of {len(verdicts[k])} rungs ({', '.join(yes) or 'none'})")
+    pend = next((r for r in rungs if r["env"].startswith("Pendulum") and "a" in r["methods"]), None)
+    extra = ""
+    if pend is not None:
+        e = mean_interval(pend["methods"]["a"]["final_return"])
+        best = max(pend["anchors"], key=lambda a: a["score"]) if pend["anchors"] else None
+        extra = (f" On Pendulum-v1 A-GSBFN's final return is {_est(e)}"
+                 + (f" against the RL Zoo's best {_n(best['score'])} ({best['algorithm']})" if best else "") + ".")
+    return ["## Is the learner sound?", "",
+            "The same learner, on Gymnasium tasks with published deep-RL scores, tuned on seeds of their own and "
+            "evaluated as the RL Zoo evaluates: " + "; ".join(said) + "." + extra
+            + f" The rungs, the test, the costs and what they say about the humanoid: [{link}]({link}).", ""]
