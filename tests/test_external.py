@@ -175,6 +175,16 @@ def test_a_run_spends_exactly_its_budget_and_is_evaluated_on_fixed_episodes(tmp_
     assert {"trials.csv", "network.npz", "motions.npz", "recording.rrd", "run.json"} <= {p.name for p in tmp_path.iterdir()}
 
 
+def test_a_network_emptied_by_elimination_is_recorded(tmp_path):
+    from gsbfn.run.recording import GymRecorder
+
+    rec = GymRecorder("gym", "ae", 1, make_box_env("Pendulum-v1"), tmp_path / "r.rrd")
+    rec.units("actor", np.zeros((0, 3)))  # every unit eliminated
+    rec.units("critic", np.ones((2, 3)))
+    rec.close()
+    assert (tmp_path / "r.rrd").stat().st_size > 0
+
+
 def test_the_recording_shows_the_units_coming_and_going(tmp_path):
     from collections import Counter
 

@@ -10,7 +10,8 @@ from packaging.requirements import Requirement
 from packaging.utils import canonicalize_name
 
 # Each lock file and the extras of pyproject.toml it holds besides the dependencies.
-LOCKS = {"run.txt": (), "test.txt": ("test",), "control.txt": ("test", "control")}
+LOCKS = {"run.txt": (), "test.txt": ("test",), "control.txt": ("test", "control"),
+         "ladder.txt": ("test", "control", "mujoco")}
 
 
 def _entries(path) -> list[str]:
@@ -56,12 +57,13 @@ def test_the_lock_pins_what_pyproject_asks_for(root, project, locks, lock):
     head = (root / "requirements" / lock).read_text().split("\n\n", 1)[0]
     assert "pip-compile" in head and "--generate-hashes" in head and "pyproject.toml" in head
     assert sorted(re.findall(r"--extra=(\S+)", head)) == sorted(LOCKS[lock]), head
-    assert sorted(project["optional-dependencies"]) == ["control", "test"]  # a new extra needs a lock
+    assert sorted(project["optional-dependencies"]) == ["control", "mujoco", "test"]  # a new extra needs a lock
 
 
 def test_the_locks_agree_with_each_other(locks):
-    """test.txt holds run.txt as it is, and control.txt test.txt: one venv can take them in turn."""
-    for small, big in (("run.txt", "test.txt"), ("test.txt", "control.txt")):
+    """test.txt holds run.txt as it is, control.txt test.txt, ladder.txt control.txt: one venv can
+    take them in turn."""
+    for small, big in (("run.txt", "test.txt"), ("test.txt", "control.txt"), ("control.txt", "ladder.txt")):
         for name, pin in locks[small].items():
             assert locks[big].get(name) == pin, f"{name}: {small} and {big} differ"
     assert not {"torch", "stable-baselines3"} & set(locks["test.txt"])  # the tests' install stays light
@@ -104,10 +106,12 @@ def test_every_rule_names_the_conda_env(root):
 
 
 def test_ci_runs_the_readme_test_command(root):
-    """CI runs the README's test command as a user would, then the positive control's smoke test."""
+    """CI runs the README's test command as a user would, then, with the extras, the tests that use
+    them (the positive control, the ladder with its MuJoCo rungs and PPO)."""
     ci = (root / ".ci" / "run").read_text().strip().splitlines()
     _, test_cmd = _readme_commands((root / "README.md").read_text())
     assert test_cmd in ci
     after = ci[ci.index(test_cmd) + 1:]
-    assert all("pytest" not in line or "test_positive_control" in line for line in after)
-    assert any("pip install -r requirements/control.txt" in line for line in after)
+    extras = [line for line in after if "pytest" in line]
+    assert extras and all("test_positive_control" in line and "test_ladder" in line for line in extras)
+    assert any("pip install -r requirements/ladder.txt" in line for line in after)

@@ -256,7 +256,7 @@ class GymRecorder(Recorder):
 
     def _xyz(self, points: np.ndarray) -> np.ndarray:
         """The first three entries (two of a state of at most two; a 1-D state on the line y = 0)."""
-        pts = np.asarray(points, dtype=np.float32).reshape(len(points), -1)[:, : min(3, self.dim)]
+        pts = np.asarray(points, dtype=np.float32).reshape(len(points), self.dim)[:, : min(3, self.dim)]
         return np.pad(pts, ((0, 0), (0, max(0, 2 - pts.shape[1]))))
 
     def units(self, name, centres):
