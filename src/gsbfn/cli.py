@@ -263,7 +263,7 @@ def _ladder(args) -> int:
         from .pipeline.ladder.report import write_report
 
         for flag, path in [("--summary", args.summary), ("--curves", args.curves)] + \
-                [(f"--project {t}", p) for t, p in args.project]:
+                [(f"--project {t}", Path(p)) for t, p in args.project]:
             if not path.exists():
                 raise UsageError(f"{flag} {path}: no such file")
         bad = [t for t, _ in args.project if t not in C.TASKS]

@@ -34,6 +34,13 @@ def _est(e: Estimate) -> str:
     return f"{_n(e.value)} [{_n(e.low)}, {_n(e.high)}]"
 
 
+def _dur(seconds: float) -> str:
+    """A duration in the unit that reads best."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
+
+
 def _median(xs) -> float | None:
     xs = [x for x in xs if x is not None]
     return float(np.median(xs)) if xs else None
@@ -137,18 +144,20 @@ def cost_table(summary: dict) -> list[str]:
             total = sum(s for s in e["train_seconds"] if s is not None)
             reached = [s for s in e["threshold_steps"] if s is not None]
             thr = "–" if r["threshold"] is None else _n(r["threshold"])
-            L.append(f"| {r['env']} | {NAMES[k]} | {_n(_median(e['us_per_step']))} | {_n(_median(e['train_seconds']))} s "
-                     f"| {total / 3600:.2f} h | {thr} | {len(reached)}/{len(e['seeds'])} | "
-                     f"{_n(_median(e['threshold_steps'])) if reached else '–'} | "
-                     f"{_n(_median(e['threshold_seconds'])) + ' s' if reached else '–'} |")
+            med = _median(e["train_seconds"])
+            to_thr = _median(e["threshold_seconds"])
+            L.append(f"| {r['env']} | {NAMES[k]} | {_n(_median(e['us_per_step']))} | {'–' if med is None else _dur(med)} "
+                     f"| {_dur(total)} | {thr} | {len(reached)}/{len(e['seeds'])} | "
+                     f"{f'{_median(reached):,.0f}' if reached else '–'} | "
+                     f"{_dur(to_thr) if reached and to_thr is not None else '–'} |")
     return L
 
 
 def tuning_tables(summary: dict) -> list[str]:
     """Per rung, every cell of the grid (a row) and each method's mean final return over the tuning
     seeds there (a method that does not read a key ran one cell for all its values)."""
-    grid = summary["tuning_grid"]
-    keys = list(grid)
+    grid = dict(summary["tuning_grid"])  # (a list of [key, values]: the grid's order)
+    keys = [k for k, _ in summary["tuning_grid"]]
     L = []
     for r in _rows_by_dim(summary):
         methods = list(r["tuning"])
@@ -327,9 +336,10 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
          f"- **Tuning.** On the tuning seeds {', '.join(str(s) for s in summary['tuning_seeds'])} (never evaluation "
          "seeds), each method's cell of the grid below with the best mean final return is chosen, per rung; the "
          "same grid for every method (a key a method does not read is trained once).",
-         f"- **Evaluation** as the RL Zoo does it: after training, the policy without noise for 10 episodes, the k-th "
-         "reset with seed 1,000,000 + k (the same episodes for every run, PPO's too); a run's final return is their "
-         f"mean. {len(seeds)} evaluation seeds per GSBFN method ({seeds[0]}–{seeds[-1]}).",
+         f"- **Evaluation** as the RL Zoo does it: after training, the policy without noise for "
+         f"{summary['evaluation']['episodes']} episodes, the k-th reset with seed {summary['evaluation']['seed']:,} + k "
+         "(the same episodes for every run, PPO's too); a run's final return is their mean. "
+         f"{len(seeds)} evaluation seeds per GSBFN method ({seeds[0]}–{seeds[-1]}).",
          f"- **Learns** within its budget when the lower end of the 95 % bootstrap interval of (mean final return − "
          f"the random policy's mean over its {lad_rungs[0]['random']['episodes']} episodes) exceeds {margin:g} × "
          "(reference − random), the reference being the best of the published scores and our PPO's mean.",

@@ -170,7 +170,8 @@ def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dic
             all_runs += runs
         rungs.append(out)
     summary = {"rungs": rungs, "seeds": seeds, "tuning_seeds": lad["tuning"]["seeds"],
-               "tuning_grid": dict(C.grid_axes(lad["tuning"]["grid"])), "learns": lad["learns"],
+               "tuning_grid": [list(a) for a in C.grid_axes(lad["tuning"]["grid"])], "learns": lad["learns"],
+               "evaluation": lad["learner"]["evaluation"],
                "code_revisions": sorted({r.get("code_revision", "unknown") for r in all_runs}),
                "environments": distinct([environment(r) for r in all_runs if "machine" in r and isinstance(r["machine"], dict)])}
     atomic_write_bytes(out_curves, npz_bytes(curves))
