@@ -124,7 +124,35 @@ def build_parser() -> argparse.ArgumentParser:
     un.add_argument("--out", required=True, type=Path, help="JSON file to write")
     _add_positive_control(sub)
     _add_ladder(sub)
+    _add_data(sub)
     return ap
+
+
+def _add_data(sub):
+    """`gsbfn pack` and `gsbfn data ...`: the committed results data (data/, docs/data.md)."""
+    pk = sub.add_parser("pack", help="finished runs into their compact, committed form")
+    pk.add_argument("--results", required=True, type=Path, help="the results folder the runs are under")
+    pk.add_argument("--data", required=True, type=Path, help="the data folder to write under")
+    pk.add_argument("--runs", nargs="*", type=Path, default=[], help="run folders to pack whole")
+    pk.add_argument("--runs-without-trials", nargs="*", type=Path, default=[], help="run folders to pack without trials")
+    pk.add_argument("--network", action="store_true", help="keep the GSBFN runs' network.npz")
+    pk.add_argument("--motions", action="store_true", help="keep the GSBFN runs' motions the figures draw")
+    pk.add_argument("--json", nargs="*", type=Path, default=[], help="JSON results to copy (random, tuning, behaviours)")
+    dt = sub.add_parser("data", help="the data folder's manifest, fingerprints and staleness notice")
+    dts = dt.add_subparsers(dest="data_command", required=True)
+    mf = dts.add_parser("manifest", help="sha256 of every file, and what made each run")
+    mf.add_argument("--data", required=True, type=Path)
+    mf.add_argument("--out", required=True, type=Path)
+    ck = dts.add_parser("check", help="compare the data folder with its manifest (exit 1 on a difference)")
+    ck.add_argument("--data", required=True, type=Path)
+    ck.add_argument("--manifest", required=True, type=Path)
+    fp = dts.add_parser("fingerprint", help="the current code's fingerprint of one kind of task")
+    fp.add_argument("--kind", required=True, choices=("maze", "humanoid", "gym"))
+    fp.add_argument("--out", required=True, type=Path)
+    nt = dts.add_parser("notice", help="the stale-results notice (empty when no fingerprint moved)")
+    nt.add_argument("--data-fingerprints", required=True, nargs="+", type=Path)
+    nt.add_argument("--now", required=True, nargs="+", type=Path)
+    nt.add_argument("--out", required=True, type=Path)
 
 
 def _add_ladder(sub):
@@ -244,6 +272,37 @@ def _positive_control(args) -> int:
                        note=args.note)
         return 0
     raise UsageError(f"unknown positive-control command {args.pc_command!r}")
+
+
+def _data(args) -> int:
+    from .core.files import atomic_write_bytes, atomic_write_json
+    from .pipeline import data as D
+
+    if args.data_command == "manifest":
+        m = D.write_manifest(args.data, args.out)
+        print(f"{args.data}: {m['file_count']} files, {m['bytes'] / 1e6:.2f} MB")
+        return 0
+    if args.data_command == "check":
+        diff = D.check_manifest(args.data, args.manifest)
+        for line in diff:
+            print(line)
+        return 1 if diff else 0
+    if args.data_command == "fingerprint":
+        from .core.provenance import git_revision
+        from .run.fingerprint import fingerprint
+
+        atomic_write_json(args.out, {"kind": args.kind, "code_revision": git_revision(),
+                                     "fingerprints": fingerprint(args.kind)})
+        return 0
+    if args.data_command == "notice":
+        kind = lambda p: D.read_fingerprints(p)["kind"]  # noqa: E731
+        made = {kind(p): p for p in args.data_fingerprints}
+        now = {kind(p): p for p in args.now}
+        if set(made) != set(now):
+            raise UsageError(f"--now: fingerprints of {sorted(now)}, the data's are of {sorted(made)}")
+        atomic_write_bytes(args.out, D.notice(made, now).encode())
+        return 0
+    raise UsageError(f"unknown data command {args.data_command!r}")
 
 
 def _ladder(args) -> int:
@@ -398,6 +457,19 @@ def _dispatch(args) -> int:
         return _positive_control(args)
     if args.command == "ladder":
         return _ladder(args)
+    if args.command == "pack":
+        from .pipeline.data import pack
+
+        for d in [*args.runs, *args.runs_without_trials]:
+            if not (d / "run.json").exists():
+                raise UsageError(f"--runs {d}: no run.json there (not a finished run)")
+        try:
+            pack(args.results, args.data, args.runs, args.runs_without_trials, args.network, args.motions, args.json)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+        return 0
+    if args.command == "data":
+        return _data(args)
     raise UsageError(f"unknown command {args.command!r}")
 
 

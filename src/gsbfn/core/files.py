@@ -4,6 +4,7 @@ that the same data always gives the same bytes."""
 from __future__ import annotations
 
 import csv
+import gzip
 import io
 import json
 import os
@@ -68,9 +69,16 @@ def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
 
 
 def read_trials_csv(path: str | Path) -> dict[str, np.ndarray]:
-    """trials.csv as columns."""
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
+    """trials.csv (or episodes.csv) as columns; read gzipped where the file is (or only its .gz
+    twin exists: the committed data's form)."""
+    path = Path(path)
+    if not path.exists() and path.with_name(path.name + ".gz").exists():
+        path = path.with_name(path.name + ".gz")
+    if path.suffix == ".gz":
+        rows = list(csv.reader(io.StringIO(gzip.decompress(path.read_bytes()).decode())))
+    else:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
     header, body = rows[0], rows[1:]
     cols = {}
     for j, name in enumerate(header):

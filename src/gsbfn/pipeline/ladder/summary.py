@@ -26,12 +26,6 @@ THRESHOLD_WINDOW = 10
 """A run reaches a rung's threshold at the first episode whose last 10 training episodes average it."""
 
 
-def read_table(path: Path) -> dict[str, np.ndarray]:
-    """A run's CSV (trials.csv, episodes.csv) as columns, gzipped or not."""
-    path = Path(path)
-    return read_trials_csv(path if path.exists() else path.with_name(path.name + ".gz"))
-
-
 def _read_json(path: Path) -> dict:
     return json.loads(Path(path).read_text())
 
@@ -84,7 +78,7 @@ def _gsbfn_method(root: Path, rung: dict, method: str, seeds: list[int]) -> tupl
     runs = []
     for seed in seeds:
         d = root / rung["env"] / method / f"seed{seed}"
-        run, t = _read_json(d / "run.json"), read_table(d / "trials.csv")
+        run, t = _read_json(d / "run.json"), read_trials_csv(d / "trials.csv")
         if run.get("env") != rung["env"] or run["method"] != method or run["seed"] != seed:
             raise ValueError(f"{d}: a run of {run.get('env')}/{run['method']}/seed{run['seed']}")
         runs.append(run)
@@ -117,7 +111,7 @@ def _ppo(root: Path, rung: dict, seeds: list[int]) -> tuple[dict, dict, list]:
     runs = []
     for seed in seeds:
         d = root / rung["env"] / "ppo" / f"seed{seed}"
-        run, t = _read_json(d / "run.json"), read_table(d / "episodes.csv")
+        run, t = _read_json(d / "run.json"), read_trials_csv(d / "episodes.csv")
         if run.get("env") != rung["env"] or run["seed"] != seed:
             raise ValueError(f"{d}: a PPO run of {run.get('env')}/seed{run['seed']}")
         runs.append(run)
