@@ -8,6 +8,8 @@ first_seed: 1
 tasks: [maze, humanoid]
 methods: [a, ae]     # a = A-GSBFN (allocation only), ae = AE-GSBFN (allocation/elimination)
 results_dir: results
+data_dir: data       # the committed results data: every figure and report is rebuilt from it (docs/data.md)
+examples: {method: ae, seed: 1, humanoid_trials: 300}   # data/recordings: one run per task (the humanoid's first 300 trials)
 figures_dir: figures
 report_dir: paper_report
 

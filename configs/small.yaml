@@ -4,6 +4,8 @@
 # full-scale figures and report stay untouched.
 seeds: 2
 results_dir: results-small
+data_dir: data-small
+examples: {humanoid_trials: 2}
 figures_dir: figures-small
 report_dir: paper_report-small
 maze:

@@ -1,12 +1,12 @@
 rule aggregate:
+    # From the packed runs in data/ (rules/data.smk), never from results/.
     input:
-        runs=lambda w: [f"{d}/run.json" for d in get_run_dirs(w.task)],
-        trials=lambda w: [f"{d}/trials.csv" for d in get_run_dirs(w.task)],
+        data=f"{DATA}/{{task}}",
     output:
         summary=f"{RESULTS}/{{task}}/summary.json",
         curves=f"{RESULTS}/{{task}}/curves.npz",
     params:
-        runs=lambda w: get_run_dirs(w.task),
+        runs=lambda w: [data_of(d) for d in get_run_dirs(w.task)],
     log:
         f"{RESULTS}/logs/aggregate_{{task}}.log",
     benchmark:

@@ -22,13 +22,12 @@ rule report_config:
 
 use rule aggregate as aggregate_baseline with:
     input:
-        runs=[f"{d}/run.json" for d in get_baseline_run_dirs()],
-        trials=[f"{d}/trials.csv" for d in get_baseline_run_dirs()],
+        data=f"{DATA}/maze",
     output:
         summary=f"{BASELINE}/{{task}}/summary.json",
         curves=f"{BASELINE}/{{task}}/curves.npz",
     params:
-        runs=get_baseline_run_dirs(),
+        runs=[data_of(d) for d in get_baseline_run_dirs()],
     log:
         f"{RESULTS}/logs/aggregate_baseline_{{task}}.log",
     benchmark:
@@ -37,9 +36,11 @@ use rule aggregate as aggregate_baseline with:
 
 rule baseline_table:
     input:
-        configs=[f"{RESULTS}/maze/config.yaml", f"{RESULTS}/report_config.yaml"],
+        data=f"{DATA}/maze",  # (its config.yaml)
+        config=f"{RESULTS}/report_config.yaml",
         main=f"{RESULTS}/maze/summary.json",
         grid=f"{BASELINE}/maze/summary.json",
+        notice=NOTICE,
     output:
         table=report(f"{REPORT}/baseline.md", caption="../report/baseline.rst", category="Baseline"),
         figure=report(f"{FIGURES}/baseline.png", caption="../report/baseline.rst", category="Baseline"),
@@ -48,7 +49,9 @@ rule baseline_table:
     run:
         from gsbfn.pipeline.baseline import write_baseline
 
-        write_baseline(gconf.load_many(input.configs), input.main, input.grid, output.table, output.figure)
+        write_baseline(gconf.load_many([f"{DATA}/maze/config.yaml", input.config]), input.main, input.grid,
+                       output.table, output.figure,
+                       notice=Path(input.notice).read_text())
 
 
 rule baseline:

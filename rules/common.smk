@@ -15,6 +15,7 @@ except gconf.ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 
 RESULTS = config["results_dir"]
+DATA = config["data_dir"]  # the committed results data (rules/data.smk)
 FIGURES = config["figures_dir"]
 REPORT = config["report_dir"]
 SEEDS = gconf.seeds(config)
@@ -70,10 +71,13 @@ def get_figures():
 
 
 def get_final_outputs():
-    # The aggregated results are targets too: the figures and the report are committed, so in a
-    # fresh clone (no results/) only these missing files make `snakemake -j2` retrain and redraw.
-    return (get_figures() + get_baseline_outputs() + [f"{REPORT}/README.md"]
-            + get_result_summaries())
+    # Every run of the default pipeline is a target (a fresh clone holds data/ but no results/, and
+    # only missing results make `snakemake -j2` train), then the data refreshed from them, and every
+    # figure and report whose data exist, rebuilt.
+    runs = [f"{d}/run.json" for t in TASKS for d in get_run_dirs(t)]
+    runs += [f"{d}/run.json" for d in (get_baseline_run_dirs() if "maze" in TASKS else [])]
+    runs += [f"{d}/run.json" for n in REPORT_VARIANTS for d in get_variant_run_dirs(n)]
+    return runs + get_paper_outputs() + [f"{DATA}/manifest.json"] + get_example_recordings()
 
 
 def get_result_summaries():
@@ -123,9 +127,14 @@ HPROT_V = {v["name"]: v for v in gconf.humanoid_protocol_variants(config)}  # (a
 HPROT = list(HPROT_V)
 
 
-def protocol_behaviours(n):
-    """A protocol reading's behaviours: those of its map cell (the same reading, other trials)."""
-    return f"{SENS}/{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}/humanoid/behaviours.json"
+def protocol_cell(n):
+    """A protocol reading's map cell (the same reading, other trials): its behaviours are the reading's."""
+    return f"{gconf.HUMANOID_MAP_PREFIX}{HPROT_V[n]['cell']}"
+
+
+def data_behaviours(variant):
+    """A humanoid map cell's behaviours.json in data/."""
+    return f"{variant_group(variant)}/behaviours.json"
 
 
 # The humanoid's positive control (rules/positive_control.smk): its readings, seeds and runs.
@@ -198,3 +207,99 @@ def get_ladder_runtime(env_id, budget_key):
     """Minutes a ladder training job may run (SLURM `runtime`)."""
     return int(10 + 3 * LADDER_STEP_SECONDS * get_rung(env_id)[budget_key] / 60)
 LADDER_PROJECT = [t for t in config["ladder"]["project_rungs"] if t in TASKS]
+
+
+# Results as data (rules/data.smk): the groups of runs packed into data/, what each report reads.
+NOTICE = f"{RESULTS}/notice.md"  # the stale-results notice (empty while the data's fingerprints hold)
+SOURCES = sorted(str(p) for p in Path(SRC, "gsbfn").rglob("*") if p.suffix in (".py", ".yaml", ".urdf"))
+EXAMPLES = config["examples"]
+
+
+def data_of(path):
+    """A results path's twin under data/."""
+    return f"{DATA}/{os.path.relpath(path, RESULTS)}"
+
+
+def get_pack_runs(task):
+    """A task's runs packed into data/{task}: the main runs, and the maze's grid baseline."""
+    return get_run_dirs(task) + (get_baseline_run_dirs() if task == "maze" else [])
+
+
+def get_pack_json(task):
+    """What a task's data hold beside the runs: its configuration (what the figures and reports read
+    of it), and the humanoid's behaviours."""
+    return [f"{RESULTS}/{task}/config.yaml"] + ([f"{RESULTS}/humanoid/behaviours.json"] if task == "humanoid" else [])
+
+
+def get_variant_json(variant):
+    return [f"{SENS}/{variant}/humanoid/behaviours.json"] if variant in HMAP else []
+
+
+def get_rung_pack_runs(rung):
+    return [d for m in get_ladder_methods(rung) + ["ppo"] for d in get_ladder_run_dirs(rung, m)]
+
+
+def get_rung_json(rung):
+    return [f"{LADDER}/{rung}/random.json"] + [f"{LADDER}/{rung}/{m}/tuning.json" for m in get_ladder_methods(rung)]
+
+
+def get_fingerprinted_runs(kind):
+    """The runs whose retraining recomputes a kind's data fingerprint: its main runs (the ladder's
+    evaluation runs for the Gymnasium envs)."""
+    if kind == "gym":
+        return [f"{d}/run.json" for r in LADDER_RUNGS for m in get_ladder_methods(r) for d in get_ladder_run_dirs(r, m)]
+    return [f"{d}/run.json" for d in get_run_dirs(kind)]
+
+
+def variant_group(name):
+    return f"{DATA}/sensitivity/{name}/{VARIANTS[name]['task']}"
+
+
+# Each report (its files) and the data groups it reads.
+PAPER_GROUPS = {
+    "main": (get_figures() + get_baseline_outputs() + [f"{REPORT}/README.md"],
+             [f"{DATA}/{t}" for t in TASKS] + [variant_group(n) for n in REPORT_VARIANTS]),
+    "sensitivity": ([f"{REPORT}/sensitivity.md", f"{FIGURES}/sensitivity.png"],
+                    sorted({f"{DATA}/{VARIANTS[n]['task']}" for n in SENSITIVITY}) + [variant_group(n) for n in SENSITIVITY]),
+    "claim_map": ([f"{REPORT}/claim_map.md"] + [f"{FIGURES}/{m['figure']}.png" for m in CLAIM_MAPS],
+                  [f"{DATA}/{config['claim_map']['task']}"] + [variant_group(n) for n in MAP_CELLS]),
+    "humanoid_map": ([f"{REPORT}/humanoid_map.md", f"{FIGURES}/humanoid_map.png"],
+                     [f"{DATA}/humanoid"] + [variant_group(n) for n in HMAP]),
+    "humanoid_protocol": ([f"{REPORT}/humanoid_protocol.md"],
+                          [variant_group(n) for n in HPROT] + [variant_group(protocol_cell(n)) for n in HPROT]),
+    "positive_control": ([f"{REPORT}/positive_control.md", f"{FIGURES}/positive_control.png"],
+                         [f"{DATA}/positive_control/{r}" for r in PC_READINGS] + [f"{DATA}/humanoid"]),
+    "ladder": ([f"{REPORT}/ladder.md", f"{FIGURES}/ladder.png"],
+               [f"{DATA}/ladder/{r}" for r in LADDER_RUNGS] + [f"{DATA}/{t}" for t in LADDER_PROJECT]),
+}
+
+
+def has_data(name):
+    """Whether all the data a report reads are in data/."""
+    return all(os.path.isdir(g) for g in PAPER_GROUPS[name][1])
+
+
+# The kinds of data checked for staleness: the tasks', and the Gymnasium envs' where the ladder's are in data/.
+FINGERPRINT_KINDS = list(TASKS) + (["gym"] if has_data("ladder") else [])
+
+
+def get_paper_outputs():
+    """The default report, and every other report whose data are all in data/ (a fresh clone's
+    committed ones), with the aggregates they read (missing in a fresh clone, so rebuilt)."""
+    out = list(PAPER_GROUPS["main"][0]) + get_result_summaries()
+    for name, (files, groups) in PAPER_GROUPS.items():
+        if name != "main" and has_data(name):
+            out += files
+    return out
+
+
+def get_data_groups():
+    """The data groups the default pipeline writes, and any other present in data/."""
+    groups = set(PAPER_GROUPS["main"][1])
+    for name, (_, gs) in PAPER_GROUPS.items():
+        groups |= {g for g in gs if os.path.isdir(g)}
+    return sorted(groups)
+
+
+def get_example_recordings():
+    return [f"{DATA}/recordings/{t}-{EXAMPLES['method']}-seed{EXAMPLES['seed']}.rrd" for t in TASKS]

@@ -1,7 +1,7 @@
 rule maze_figure:
     # Figs. 3-7: one job per figure, drawn from the maze aggregates.
     input:
-        config=f"{RESULTS}/maze/config.yaml",
+        data=f"{DATA}/maze",  # (its config.yaml)
         summary=f"{RESULTS}/maze/summary.json",
         curves=f"{RESULTS}/maze/curves.npz",
     output:
@@ -13,17 +13,16 @@ rule maze_figure:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn figure {wildcards.name} --config {input.config} --summary {input.summary}"
+        "gsbfn figure {wildcards.name} --config {input.data}/config.yaml --summary {input.summary}"
         " --curves {input.curves} --out {output} > {log} 2>&1"
 
 
 rule humanoid_figure:
     # Figs. 8-11, drawn from the humanoid aggregates and the runs' recorded motions.
     input:
-        config=f"{RESULTS}/humanoid/config.yaml",
+        data=f"{DATA}/humanoid",  # (its config.yaml; the runs' motions, through summary.json's run folders)
         summary=f"{RESULTS}/humanoid/summary.json",
         curves=f"{RESULTS}/humanoid/curves.npz",
-        motions=lambda w: [f"{d}/motions.npz" for d in get_run_dirs("humanoid")],
     output:
         report(f"{FIGURES}/{{name}}.png", caption="../report/humanoid_figure.rst", category="Humanoid"),
     wildcard_constraints:
@@ -33,5 +32,5 @@ rule humanoid_figure:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn figure {wildcards.name} --config {input.config} --summary {input.summary}"
+        "gsbfn figure {wildcards.name} --config {input.data}/config.yaml --summary {input.summary}"
         " --curves {input.curves} --out {output} > {log} 2>&1"

@@ -35,13 +35,13 @@ use rule behaviours as behaviours_main with:
 rule units:
     # Where the actor's units lie and which trials allocated them (a map cell's runs, or a protocol reading's).
     input:
-        runs=lambda w: [f"{d}/run.json" for d in get_variant_run_dirs(w.which)],
+        data=lambda w: variant_group(w.which),
     output:
         f"{RESULTS}/humanoid_map/units_{{which}}.json",
     wildcard_constraints:
         which="|".join(HMAP + HPROT),
     params:
-        runs=lambda w: get_variant_run_dirs(w.which),
+        runs=lambda w: [data_of(d) for d in get_variant_run_dirs(w.which)],
     log:
         f"{RESULTS}/logs/humanoid_map/units_{{which}}.log",
     conda:
@@ -52,10 +52,11 @@ rule units:
 
 rule humanoid_map_table:
     input:
-        main=f"{RESULTS}/humanoid/behaviours.json",
+        main=f"{DATA}/humanoid",  # (its behaviours.json)
         summaries=[variant_summary(n) for n in HMAP],
-        behaviours=[f"{SENS}/{n}/humanoid/behaviours.json" for n in HMAP],
+        data=[variant_group(n) for n in HMAP],  # (their behaviours.json)
         units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP],
+        notice=NOTICE,
     output:
         table=report(f"{REPORT}/humanoid_map.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
         figure=report(f"{FIGURES}/humanoid_map.png", caption="../report/humanoid_map.rst", category="Humanoid map"),
@@ -66,21 +67,25 @@ rule humanoid_map_table:
 
         cells = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
                   "curves": variant_summary(n).replace("summary.json", "curves.npz"),
-                  "behaviours": f"{SENS}/{n}/humanoid/behaviours.json"} for n in HMAP]
+                  "behaviours": data_behaviours(n)} for n in HMAP]
         units = {VARIANTS[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP}
-        write_humanoid_map(config, cells, input.main, output.table, output.figure, units)
+        write_humanoid_map(config, cells, f"{DATA}/humanoid/behaviours.json", output.table, output.figure, units,
+                           notice=Path(input.notice).read_text())
 
 
 rule humanoid_map:
+    # The runs are targets too (a fresh clone has their data but no results/).
     input:
+        [f"{d}/run.json" for n in HMAP for d in get_variant_run_dirs(n)],
         rules.humanoid_map_table.output,
 
 
 rule humanoid_protocol_table:
     input:
         summaries=[variant_summary(n) for n in HPROT],
-        behaviours=[protocol_behaviours(n) for n in HPROT],
+        data=[variant_group(protocol_cell(n)) for n in HPROT],  # (the map cells' behaviours.json)
         units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT],
+        notice=NOTICE,
     output:
         report(f"{REPORT}/humanoid_protocol.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
     log:
@@ -89,11 +94,12 @@ rule humanoid_protocol_table:
         from gsbfn.pipeline.humanoid_map import write_humanoid_protocol
 
         protocol = [{**HPROT_V[n], "name": HPROT_V[n]["cell"], "summary": variant_summary(n),
-                     "behaviours": protocol_behaviours(n)} for n in HPROT]
+                     "behaviours": data_behaviours(protocol_cell(n))} for n in HPROT]
         units = {HPROT_V[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT}
-        write_humanoid_protocol(config, protocol, output[0], units)
+        write_humanoid_protocol(config, protocol, output[0], units, notice=Path(input.notice).read_text())
 
 
 rule humanoid_protocol:
     input:
+        [f"{d}/run.json" for n in HPROT for d in get_variant_run_dirs(n)],
         rules.humanoid_protocol_table.output,

@@ -167,10 +167,10 @@ rule ladder_config:
 
 
 rule ladder_aggregate:
+    # From the packed rungs in data/ladder (rules/data.smk).
     input:
         config=f"{LADDER}/config.yaml",
-        runs=rules.ladder_runs.input,
-        tables=[f"{LADDER}/{r}/{m}/tuning.json" for r in LADDER_RUNGS for m in get_ladder_methods(r)],
+        data=[f"{DATA}/ladder/{r}" for r in LADDER_RUNGS],
     output:
         summary=f"{LADDER}/summary.json",
         curves=f"{LADDER}/curves.npz",
@@ -181,7 +181,7 @@ rule ladder_aggregate:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn ladder aggregate --config {input.config} --root {LADDER}"
+        "gsbfn ladder aggregate --config {input.config} --root {DATA}/ladder"
         " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
 
 
@@ -190,6 +190,7 @@ rule ladder_report:
         summary=f"{LADDER}/summary.json",
         curves=f"{LADDER}/curves.npz",
         project=[f"{RESULTS}/{t}/summary.json" for t in LADDER_PROJECT],
+        notice=NOTICE,
     output:
         table=report(f"{REPORT}/ladder.md", caption="../report/ladder.rst", category="Ladder"),
         figure=report(f"{FIGURES}/ladder.png", caption="../report/ladder.rst", category="Ladder"),
@@ -201,12 +202,13 @@ rule ladder_report:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn ladder report --summary {input.summary} --curves {input.curves} {params.project}"
-        " --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
+        " --notice {input.notice} --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
 
 
 rule ladder:
-    # The aggregate is a target too: with the report and figure committed, a fresh clone (no
+    # The runs are targets too: with their data, report and figure committed, a fresh clone (no
     # results/) must still train rather than find nothing to do.
     input:
+        rules.ladder_runs.input,
         rules.ladder_report.output,
         rules.ladder_aggregate.output,

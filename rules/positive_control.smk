@@ -50,13 +50,12 @@ rule positive_control_train:
 
 rule positive_control_aggregate:
     input:
-        runs=[f"{d}/run.json" for d in get_pc_run_dirs()],
-        episodes=[f"{d}/episodes.csv" for d in get_pc_run_dirs()],
+        data=[f"{DATA}/positive_control/{r}" for r in PC_READINGS],
     output:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
     params:
-        runs=get_pc_run_dirs(),
+        runs=[data_of(d) for d in get_pc_run_dirs()],
     log:
         f"{RESULTS}/logs/positive_control/aggregate.log",
     benchmark:
@@ -69,18 +68,18 @@ rule positive_control_aggregate:
 
 
 rule positive_control_report:
-    # The GSBFN main runs' summary is shown beside PPO's when it exists; it is not an input, so
-    # that this target never trains them.
+    # The GSBFN main runs' summary is shown beside PPO's (aggregated from data/humanoid).
     input:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
+        gsbfn_summary=f"{RESULTS}/humanoid/summary.json",
+        notice=NOTICE,
     output:
         table=report(f"{REPORT}/positive_control.md", caption="../report/positive_control.rst",
                      category="Positive control"),
         figure=report(f"{FIGURES}/positive_control.png", caption="../report/positive_control.rst",
                       category="Positive control"),
     params:
-        gsbfn_summary=f"{RESULTS}/humanoid/summary.json",
         note=pc_spec.map_protocol_note(config) or "",  # which protocol readings of the map PPO covers
     log:
         f"{RESULTS}/logs/positive_control/report.log",
@@ -88,13 +87,14 @@ rule positive_control_report:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn positive-control report --summary {input.summary} --curves {input.curves}"
-        " --gsbfn-summary {params.gsbfn_summary} --note {params.note:q} --out-md {output.table}"
+        " --gsbfn-summary {input.gsbfn_summary} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
         " --out-figure {output.figure} > {log} 2>&1"
 
 
 rule positive_control:
-    # The aggregate is a target too: with the report and figure committed, a fresh clone (no
+    # The runs are targets too: with their data, report and figure committed, a fresh clone (no
     # results/) must still train rather than find nothing to do.
     input:
+        [f"{d}/run.json" for d in get_pc_run_dirs()],
         rules.positive_control_report.output,
         rules.positive_control_aggregate.output,

@@ -1,28 +1,35 @@
 rule report:
     input:
-        configs=[f"{RESULTS}/{t}/config.yaml" for t in TASKS] + [f"{RESULTS}/report_config.yaml"],
+        data=[f"{DATA}/{t}" for t in TASKS],  # (their config.yaml)
+        config=f"{RESULTS}/report_config.yaml",
         summaries=[f"{RESULTS}/{t}/summary.json" for t in TASKS],
         figures=get_figures(),
         # The fixed-grid baseline and the maze's sensitivity variants (cheap, so part of the default
         # pipeline): the report's baseline section and the ledger's measured effects.
         baseline=[f"{BASELINE}/maze/summary.json", f"{FIGURES}/baseline.png"] if "maze" in TASKS else [],
         variants=[variant_summary(n) for n in REPORT_VARIANTS],
-        # What the main reading makes optimal (the returns of sitting, falling and standing up).
-        behaviours=[f"{RESULTS}/humanoid/behaviours.json"] if "humanoid" in TASKS else [],
+        # What the main reading makes optimal (the returns of sitting, falling and standing up: its
+        # behaviours.json in data/humanoid).
+        behaviours=[f"{DATA}/humanoid"] if "humanoid" in TASKS else [],
+        # The ladder's answer to "is the learner sound?", where its data are in data/.
+        ladder=[f"{LADDER}/summary.json"] if has_data("ladder") else [],
+        notice=NOTICE,
     output:
         report(f"{REPORT}/README.md", caption="../report/paper_report.rst", category="Report"),
     params:
+        configs=[f"{DATA}/{t}/config.yaml" for t in TASKS],
         figures_dir=lambda w, input: os.path.dirname(input.figures[0]),
         config_name=" + ".join(os.path.basename(f) for f in workflow.configfiles),
         baseline=f"--baseline {BASELINE}/maze/summary.json" if "maze" in TASKS else "",
         variants=" ".join(f"--variant {n} {variant_summary(n)}" for n in REPORT_VARIANTS),
-        behaviours=f"--behaviours {RESULTS}/humanoid/behaviours.json" if "humanoid" in TASKS else "",
+        behaviours=f"--behaviours {DATA}/humanoid/behaviours.json" if "humanoid" in TASKS else "",
+        ladder=f"--ladder {LADDER}/summary.json" if has_data("ladder") else "",
     log:
         f"{RESULTS}/logs/report.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn report --config {input.configs} --config-name '{params.config_name}'"
+        "gsbfn report --config {params.configs} {input.config} --config-name '{params.config_name}'"
         " --summary {input.summaries} --figures-dir {params.figures_dir} {params.baseline} {params.variants}"
-        " {params.behaviours}"
+        " {params.behaviours} {params.ladder} --notice {input.notice}"
         " --out {output} > {log} 2>&1"

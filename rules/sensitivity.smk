@@ -32,13 +32,12 @@ use rule train as train_variant with:
 
 use rule aggregate as aggregate_variant with:
     input:
-        runs=lambda w: [f"{d}/run.json" for d in get_variant_run_dirs(w.variant)],
-        trials=lambda w: [f"{d}/trials.csv" for d in get_variant_run_dirs(w.variant)],
+        data=f"{DATA}/sensitivity/{{variant}}/{{task}}",
     output:
         summary=f"{SENS}/{{variant}}/{{task}}/summary.json",
         curves=f"{SENS}/{{variant}}/{{task}}/curves.npz",
     params:
-        runs=lambda w: get_variant_run_dirs(w.variant),
+        runs=lambda w: [data_of(d) for d in get_variant_run_dirs(w.variant)],
     log:
         f"{RESULTS}/logs/sensitivity/aggregate_{{variant}}_{{task}}.log",
     benchmark:
@@ -49,6 +48,7 @@ rule sensitivity_table:
     input:
         base=sorted({f"{RESULTS}/{VARIANTS[n]['task']}/summary.json" for n in SENSITIVITY}),
         variants=[variant_summary(n) for n in SENSITIVITY],
+        notice=NOTICE,
     output:
         table=report(f"{REPORT}/sensitivity.md", caption="../report/sensitivity.rst", category="Sensitivity"),
         figure=report(f"{FIGURES}/sensitivity.png", caption="../report/sensitivity.rst", category="Sensitivity"),
@@ -59,11 +59,13 @@ rule sensitivity_table:
 
         base = {Path(p).parent.name: p for p in input.base}
         variants = [(n, VARIANTS[n]["task"], VARIANTS[n].get("about", ""), variant_summary(n)) for n in SENSITIVITY]
-        write_sensitivity(base, variants, output.table, output.figure)
+        write_sensitivity(base, variants, output.table, output.figure, notice=Path(input.notice).read_text())
 
 
 rule sensitivity:
+    # The runs are targets too (a fresh clone has their data but no results/).
     input:
+        [f"{d}/run.json" for n in SENSITIVITY for d in get_variant_run_dirs(n)],
         rules.sensitivity_table.output,
 
 
@@ -71,6 +73,7 @@ rule claim_map_table:
     input:
         base=f"{RESULTS}/{config['claim_map']['task']}/summary.json",
         cells=[variant_summary(n) for n in MAP_CELLS],
+        notice=NOTICE,
     output:
         table=report(f"{REPORT}/claim_map.md", caption="../report/claim_map.rst", category="Sensitivity"),
         figures=[report(f"{FIGURES}/{m['figure']}.png", caption="../report/claim_map.rst", category="Sensitivity")
@@ -81,9 +84,10 @@ rule claim_map_table:
         from gsbfn.pipeline.sensitivity import write_claim_map
 
         write_claim_map(CLAIM_MAPS, lambda v: input.base if v is None else variant_summary(v["name"]),
-                        output.table, output.figures)
+                        output.table, output.figures, notice=Path(input.notice).read_text())
 
 
 rule claim_map:
     input:
+        [f"{d}/run.json" for n in MAP_CELLS for d in get_variant_run_dirs(n)],
         rules.claim_map_table.output,

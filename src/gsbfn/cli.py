@@ -39,6 +39,15 @@ FIGURE_NAMES = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7
                 "fig9_model", "fig10_stages", "fig11_bases")
 
 
+def _notice(path: Path | None) -> str:
+    """The stale-results notice's text from its file (none: no notice)."""
+    if path is None:
+        return ""
+    if not path.exists():
+        raise UsageError(f"--notice {path}: no such file")
+    return path.read_text()
+
+
 def _nonneg_int(name: str):
     def parse(text: str) -> int:
         try:
@@ -116,6 +125,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="a sensitivity variant's summary.json, for the ledger's measured effects (repeatable)")
     rp.add_argument("--behaviours", type=Path, default=None,
                     help="the humanoid's behaviours.json (gsbfn behaviours): what the main reading makes optimal")
+    rp.add_argument("--ladder", type=Path, default=None, help="the ladder's summary.json: 'Is the learner sound?'")
+    rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
     bh = sub.add_parser("behaviours", help="the humanoid's returns of sitting, falling at once and the scripted stand-up")
     bh.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
     bh.add_argument("--out", required=True, type=Path, help="JSON file to write")
@@ -137,7 +148,8 @@ def _add_data(sub):
     pk.add_argument("--runs-without-trials", nargs="*", type=Path, default=[], help="run folders to pack without trials")
     pk.add_argument("--network", action="store_true", help="keep the GSBFN runs' network.npz")
     pk.add_argument("--motions", action="store_true", help="keep the GSBFN runs' motions the figures draw")
-    pk.add_argument("--json", nargs="*", type=Path, default=[], help="JSON results to copy (random, tuning, behaviours)")
+    pk.add_argument("--files", nargs="*", type=Path, default=[],
+                    help="small results to copy beside the runs (random, tuning, behaviours, config.yaml)")
     dt = sub.add_parser("data", help="the data folder's manifest, fingerprints and staleness notice")
     dts = dt.add_subparsers(dest="data_command", required=True)
     mf = dts.add_parser("manifest", help="sha256 of every file, and what made each run")
@@ -186,6 +198,7 @@ def _add_ladder(sub):
     rp.add_argument("--out-figure", required=True, type=Path)
     rp.add_argument("--project", nargs=2, action="append", default=[], metavar=("TASK", "SUMMARY"),
                     help="a project task's main summary.json, shown as a rung (repeatable)")
+    rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
 
 
 def _add_positive_control(sub):
@@ -218,6 +231,7 @@ def _add_positive_control(sub):
     rp.add_argument("--gsbfn-summary", type=Path, default=None,
                     help="summary.json of the GSBFN humanoid runs, shown beside PPO's if it exists")
     rp.add_argument("--note", default=None, help="a Markdown paragraph put first (e.g. runs still missing)")
+    rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
 
 
 def _positive_control(args) -> int:
@@ -269,7 +283,7 @@ def _positive_control(args) -> int:
             if not path.exists():
                 raise UsageError(f"{flag} {path}: no such file")
         S.write_report(args.summary, args.curves, args.out_md, args.out_figure, gsbfn_summary=args.gsbfn_summary,
-                       note=args.note)
+                       note=args.note, notice=_notice(args.notice))
         return 0
     raise UsageError(f"unknown positive-control command {args.pc_command!r}")
 
@@ -329,7 +343,7 @@ def _ladder(args) -> int:
         if bad:
             raise UsageError(f"--project {bad[0]}: not a task ({', '.join(C.TASKS)})")
         write_report(args.summary, args.curves, args.out_md, args.out_figure,
-                     project_summaries={t: Path(p) for t, p in args.project})
+                     project_summaries={t: Path(p) for t, p in args.project}, notice=_notice(args.notice))
         return 0
     cfg = C.load(args.config)
     if args.ladder_command == "aggregate":
@@ -439,7 +453,7 @@ def _dispatch(args) -> int:
                 raise UsageError(f"--variant {name}: not in sensitivity.variants ({', '.join(sorted(known))})")
         write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name,
                      baseline=args.baseline, variants={n: Path(p) for n, p in args.variant},
-                     behaviours=args.behaviours)
+                     behaviours=args.behaviours, ladder=args.ladder, notice=_notice(args.notice))
         return 0
     if args.command == "behaviours":
         from .pipeline.humanoid_map import write_behaviours
@@ -464,7 +478,7 @@ def _dispatch(args) -> int:
             if not (d / "run.json").exists():
                 raise UsageError(f"--runs {d}: no run.json there (not a finished run)")
         try:
-            pack(args.results, args.data, args.runs, args.runs_without_trials, args.network, args.motions, args.json)
+            pack(args.results, args.data, args.runs, args.runs_without_trials, args.network, args.motions, args.files)
         except ValueError as exc:
             raise UsageError(str(exc)) from None
         return 0

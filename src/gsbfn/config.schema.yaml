@@ -120,6 +120,16 @@ properties:
     uniqueItems: true
     default: [a, ae]
   results_dir: {description: Where runs and aggregates go (not in git)., type: string, minLength: 1, default: results}
+  data_dir: {description: "Where the finished runs are packed (committed: every figure and report is rebuilt from it, docs/data.md).", type: string, minLength: 1, default: data}
+  examples:
+    description: The example recordings in data/recordings (one run per task; the humanoid's first trials only, to stay small).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      method: {enum: [a, ae], default: ae}
+      seed: {type: integer, minimum: 0, default: 1}
+      humanoid_trials: {type: integer, minimum: 1, default: 300}
   humanoid_map:
     description: >
       `snakemake -j2 humanoid_map`: readings of Sec. 4.2 screened cheaply (seeds x methods x trials

@@ -121,9 +121,13 @@ def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
     atomic_write_bytes(out_dir / "run.json", _json_bytes({k: run[k] for k in PPO_KEYS if k in run}))
 
 
-def copy_json(src: Path, dst: Path) -> None:
-    """A small JSON result (random.json, tuning.json, behaviours.json) as it is, keys sorted."""
-    atomic_write_json(dst, json.loads(Path(src).read_text()))
+def copy_file(src: Path, dst: Path) -> None:
+    """A small result beside the runs (random.json, tuning.json, behaviours.json, the task's
+    config.yaml) as it is (a JSON file with its keys sorted)."""
+    if Path(src).suffix == ".json":
+        atomic_write_json(dst, json.loads(Path(src).read_text()))
+    else:
+        atomic_write_bytes(dst, Path(src).read_bytes())
 
 
 # ---------------------------------------------------------------------- the manifest
@@ -137,7 +141,7 @@ def manifest(data_dir: Path) -> dict:
     data_dir = Path(data_dir)
     files, runs = {}, {}
     for p in sorted(data_dir.rglob("*")):
-        if not p.is_file() or p.name == "manifest.json":
+        if not p.is_file() or p.name in ("manifest.json", ".snakemake_timestamp"):
             continue
         rel = p.relative_to(data_dir).as_posix()
         files[rel] = {"sha256": sha256_file(p), "bytes": p.stat().st_size}
@@ -167,11 +171,11 @@ def check_manifest(data_dir: Path, manifest_path: Path) -> list[str]:
 
 
 def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_trials: list[Path] = (),
-         network: bool = False, motions: bool = False, json_files: list[Path] = ()) -> list[Path]:
+         network: bool = False, motions: bool = False, files: list[Path] = ()) -> list[Path]:
     """Pack runs (folders under results_root) into the same relative folders under data_root: PPO
     runs (an episodes.csv) by pack_ppo_run, GSBFN runs by pack_run, those of runs_without_trials
-    without their trials (the tuning runs: their tables read run.json alone); copy the JSON
-    results. Returns the folders and files written."""
+    without their trials (the tuning runs: their tables read run.json alone); copy the small
+    results beside them. Returns the folders and files written."""
     results_root, data_root = Path(results_root), Path(data_root)
 
     def target(p: Path) -> Path:
@@ -195,8 +199,8 @@ def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_tri
         compact.update(config=run_section(run), config_sha256=config_sha256(run["config"]))
         atomic_write_bytes(dst / "run.json", _json_bytes(compact))
         out.append(dst)
-    for f in json_files:
-        copy_json(f, target(f))
+    for f in files:
+        copy_file(f, target(f))
         out.append(target(f))
     return out
 

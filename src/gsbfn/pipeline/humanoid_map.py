@@ -18,6 +18,7 @@ from ..core.files import atomic_write_bytes, atomic_write_json, read_trials_csv
 from ..core.stats import success_interval
 from ..run.spec import humanoid_params, step_discount
 from ..tasks.humanoid import STATE_NAMES
+from .data import with_notice
 from .figures.common import METHOD_STYLE, plt, save
 from .report import BEHAVIOURS_TEXT, VERDICT_RULE, _num, behaviours_table, humanoid_section
 
@@ -41,22 +42,20 @@ def write_behaviours(task_cfg: dict, out: Path) -> dict:
 
 # ---------------------------------------------------------------------- where the units go
 def unit_spread(run_dirs: list[Path]) -> dict:
-    """Per method: the actor's final centres per state dimension (Eq. 15) as the median over runs
-    of each run's 5th, 50th and 95th percentile, and the number of allocations per trial by the
+    """Per method (packed runs, data/): the actor's final centres per state dimension (Eq. 15) as
+    the median over runs of each run's 5th, 50th and 95th percentile, and the number of allocations per trial by the
     trial's Fig. 10 stage (0 none, 1 falls back, 2 rises and falls forward, 3 stands), summed over
     runs: how many trials of each stage there were and how many actor units they added."""
     out: dict = {}
     for d in run_dirs:
         d = Path(d)
-        run = json.loads((d / "run.json").read_text())
-        with np.load(d / "network.npz") as z:
-            centres = z["actor_centres"]
+        run = json.loads((d / "run.json").read_text())  # packed (pipeline/data.py): with its centres' percentiles
         trials = read_trials_csv(d / "trials.csv")
         m = out.setdefault(run["method"], {"runs": 0, "percentiles": [], "stage_trials": [0] * 4,
                                             "stage_alloc": [0] * 4, "trials": 0, "alloc": 0})
         m["runs"] += 1
-        if len(centres):
-            m["percentiles"].append(np.percentile(centres, [5, 50, 95], axis=0).tolist())
+        if run["actor_centre_percentiles"]:
+            m["percentiles"].append(run["actor_centre_percentiles"])
         for st in range(4):
             sel = trials["stage"] == st
             m["stage_trials"][st] += int(sel.sum())
@@ -230,7 +229,7 @@ def plot_map(cells: list[dict], l_stand: float, out_png: Path):
 
 
 def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_md: Path, out_png: Path,
-                       unit_files: dict | None = None):
+                       unit_files: dict | None = None, notice: str = ""):
     """paper_report/humanoid_map.md and its figure.
 
     cells: per map cell {name, about, set, summary, curves, behaviours} (paths); unit_files:
@@ -268,11 +267,12 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
     L += ["", map_summary(loaded), ""] + map_table(loaded)
     L += ["", f"![the map]({fig_rel}/{Path(out_png).name})", ""]
     L += units_section(unit_files)
-    atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
+    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())
     plot_map(loaded, float(env["l_stand"]), out_png)
 
 
-def write_humanoid_protocol(cfg: dict, protocol: list[dict], out_md: Path, unit_files: dict | None = None):
+def write_humanoid_protocol(cfg: dict, protocol: list[dict], out_md: Path, unit_files: dict | None = None,
+                            notice: str = ""):
     """paper_report/humanoid_protocol.md: every humanoid claim re-tested, with the report's verdict
     rule, under each reading of humanoid_map.protocol run at the paper's protocol.
 
@@ -287,4 +287,4 @@ def write_humanoid_protocol(cfg: dict, protocol: list[dict], out_md: Path, unit_
                               level=2, figures=False, behaviours=json.loads(Path(p["behaviours"]).read_text()),
                               reading=p["name"])
     L += units_section(unit_files)
-    atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
+    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())

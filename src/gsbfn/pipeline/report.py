@@ -20,6 +20,8 @@ from ..core.provenance import describe
 from ..core.stats import difference_interval, fisher_two_sided, mean_interval, success_interval, verdict
 from ..run.spec import humanoid_grid
 from .baseline import baseline_section
+from .data import with_notice
+from .ladder.report import learner_soundness_section
 from .figures.maze import pick_run
 
 HUMANOID_LEDGER = [
@@ -548,10 +550,13 @@ def _grid_count(cfg: dict) -> int:
 
 
 def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml",
-                 baseline: Path | None = None, variants: dict | None = None, behaviours: Path | None = None):
+                 baseline: Path | None = None, variants: dict | None = None, behaviours: Path | None = None,
+                 ladder: Path | None = None, notice: str = ""):
     """paper_report/README.md. baseline: the grid runs' summary.json (the baseline section);
     variants: sensitivity variant name -> summary.json, for the ledger's measured effects;
-    behaviours: the humanoid's behaviours.json (what the main reading makes optimal)."""
+    behaviours: the humanoid's behaviours.json (what the main reading makes optimal); ladder: the
+    ladder's summary.json (the section "Is the learner sound?"); notice: the stale-results notice
+    (pipeline/data.py), put first."""
     out = Path(out)
     fig_rel = os.path.relpath(Path(figures_dir), out.parent)
     sums = {json.loads(Path(p).read_text())["task"]: json.loads(Path(p).read_text()) for p in summaries}
@@ -581,6 +586,8 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
     if "humanoid" in sums:
         L += humanoid_section(cfg, sums["humanoid"], fig_rel,
                               behaviours=None if behaviours is None else json.loads(Path(behaviours).read_text()))
+    if ladder is not None:
+        L += learner_soundness_section(ladder)
     L += ["## Sensitivity", "",
           "How each verdict depends on the readings in the ledger below: [sensitivity.md](sensitivity.md), written by "
           "`snakemake -j2 sensitivity` (every alternative trained on the same seeds); where in the elimination "
@@ -593,4 +600,4 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
           "environment, the positive control: [positive_control.md](positive_control.md) "
           "(`snakemake -j2 positive_control`).", ""]
     L += ledger_section(cfg, sums, sums, variants)
-    atomic_write_bytes(out, ("\n".join(L) + "\n").encode())
+    atomic_write_bytes(out, with_notice("\n".join(L) + "\n", notice).encode())

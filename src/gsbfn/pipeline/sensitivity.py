@@ -11,6 +11,7 @@ import numpy as np
 
 from ..core.files import atomic_write_bytes
 from ..core.stats import difference_interval, fisher_two_sided, success_interval
+from .data import with_notice
 from .figures.common import METHOD_STYLE, plt, save
 
 
@@ -24,7 +25,8 @@ def _row(name: str, about: str, s: dict) -> dict:
             "elim": float(np.mean(m["ae"]["eliminations_actor"]))}
 
 
-def write_sensitivity(base: dict[str, Path], variants: list[tuple[str, str, str, Path]], out_md: Path, out_png: Path):
+def write_sensitivity(base: dict[str, Path], variants: list[tuple[str, str, str, Path]], out_md: Path, out_png: Path,
+                      notice: str = ""):
     """base: task -> summary.json of the main runs; variants: (name, task, about, summary.json)."""
     rows = {}
     for task, path in base.items():
@@ -43,7 +45,7 @@ def write_sensitivity(base: dict[str, Path], variants: list[tuple[str, str, str,
                      f"{r['units']['ae']:.0f} / {r['units']['a']:.0f} | {r['elim']:.0f} |")
         L.append("")
     L += [f"![success per variant]({os.path.relpath(out_png, Path(out_md).parent)})", ""]
-    atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
+    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())
 
     allrows = [(task, r) for task, rs in rows.items() for r in rs]
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(allrows) + 2), 3.6))
@@ -97,7 +99,7 @@ def _map_counts(cmap: dict, summary_of) -> dict:
     return {"k": k, "n": n, "ka": ka, "na": na, "p": p, "wins": wins}
 
 
-def write_claim_map(maps: list[dict], summary_of, out_md: Path, out_pngs: list[Path]):
+def write_claim_map(maps: list[dict], summary_of, out_md: Path, out_pngs: list[Path], notice: str = ""):
     """The claim maps (config.claim_maps): AE-GSBFN's successes in each cell against A-GSBFN's of the
     same configuration. summary_of(variant or None) gives the summary.json of a cell's runs (None: the
     main runs); out_pngs: one heat map per map, in order. The faithful cells (the main configuration's
@@ -149,7 +151,7 @@ def write_claim_map(maps: list[dict], summary_of, out_md: Path, out_pngs: list[P
         L += ["", f"![claim map {rk} × {ck}]({os.path.relpath(png, Path(out_md).parent)})", ""]
         _heat_map(m, c, png)
     L += [NOT_MAPPED, ""]
-    atomic_write_bytes(out_md, ("\n".join(L) + "\n").encode())
+    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())
 
 
 def _heat_map(m: dict, c: dict, out_png: Path):

@@ -13,6 +13,7 @@ import numpy as np
 
 from ...core.config import ELIMINATION_KEYS, LADDER_GRID_IGNORES
 from ...core.files import atomic_write_bytes
+from ..data import with_notice
 from ...core.provenance import describe
 from ...core.stats import Estimate, difference_interval, mean_interval, success_interval, verdict
 
@@ -371,12 +372,12 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
 
 
 def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: Path,
-                 project_summaries: dict[str, Path] | None = None) -> None:
+                 project_summaries: dict[str, Path] | None = None, notice: str = "") -> None:
     summary = json.loads(Path(summary_path).read_text())
     project = {t: json.loads(Path(p).read_text()) for t, p in (project_summaries or {}).items()}
     plot(summary, curves_path, out_png)
     rel = os.path.relpath(out_png, Path(out_md).parent)
-    atomic_write_bytes(out_md, ladder_markdown(summary, project, rel).encode())
+    atomic_write_bytes(out_md, with_notice(ladder_markdown(summary, project, rel), notice).encode())
 
 
 def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> list[str]:
