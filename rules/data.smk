@@ -151,6 +151,8 @@ rule example_maze_recording:
         f"{DATA}/recordings/maze-{{method}}-seed{{seed}}.rrd",
     log:
         f"{RESULTS}/logs/data/example_maze_{{method}}_seed{{seed}}.log",
+    conda:
+        "../envs/gsbfn.yaml"
     shell:
         "cp {input} {output} 2> {log}"
 

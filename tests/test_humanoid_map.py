@@ -46,14 +46,13 @@ def test_map_summary_in_words():
 
 
 def test_unit_spread_counts_allocations_by_stage(tmp_path):
-    from gsbfn.core.files import atomic_write_bytes, npz_bytes
-
+    """On packed runs (data/: their centres' percentiles in run.json, pipeline/data.py)."""
     rng = np.random.default_rng(0)
     for seed in (1, 2):
         d = tmp_path / f"seed{seed}"
         d.mkdir()
-        (d / "run.json").write_text(json.dumps({"method": "a", "seed": seed}))
-        atomic_write_bytes(d / "network.npz", npz_bytes({"actor_centres": rng.normal(size=(20, 8)) + seed}))
+        pct = np.percentile(rng.normal(size=(20, 8)) + seed, [5, 50, 95], axis=0).tolist()
+        (d / "run.json").write_text(json.dumps({"method": "a", "seed": seed, "actor_centre_percentiles": pct}))
         rows = ["trial,stage,alloc_actor", "1,1,5", "2,2,3", "3,2,1", "4,0,0"]
         (d / "trials.csv").write_text("\n".join(rows) + "\n")
     out = unit_spread([tmp_path / "seed1", tmp_path / "seed2"])["a"]

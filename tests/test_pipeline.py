@@ -117,6 +117,45 @@ def test_figures_and_report_without_results_are_rebuilt(root, small_run, tmp_pat
         assert f"rule {rule}:" in out, rule
 
 
+def _fresh_clone_with_data(small_run, tmp_path):
+    """The small run's committed part alone, as a fresh clone holds it: data, figures and reports,
+    no results/ and no .snakemake/ (and no directory time stamps, which git does not keep)."""
+    clone = tmp_path / "clone"
+    for d in ("data-small", "figures-small", "paper_report-small"):
+        shutil.copytree(small_run / d, clone / d, ignore=shutil.ignore_patterns(".snakemake_timestamp"))
+    return clone
+
+
+def test_paper_rebuilds_every_figure_and_report_from_data_alone(root, small_run, tmp_path):
+    clone = _fresh_clone_with_data(small_run, tmp_path)
+    proc = snakemake(root, clone, "-j2", "paper", "--configfile", str(root / "configs" / "small.yaml"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    log = proc.stdout + proc.stderr
+    assert "rule train:" not in log and "rule pack_task:" not in log and not (clone / "results-small" / "maze" / "a").exists()
+    assert "rule aggregate:" in log and "rule report:" in log  # made again, not found
+    for d in ("figures-small", "paper_report-small"):
+        for f in (small_run / d).iterdir():
+            assert (clone / d / f.name).read_bytes() == f.read_bytes(), f.name
+    assert not (clone / "results-small" / "notice.md").read_text()  # the data's fingerprints hold
+
+
+def test_a_moved_fingerprint_makes_every_rebuilt_report_say_so(root, small_run, tmp_path):
+    clone = _fresh_clone_with_data(small_run, tmp_path)
+    fp = clone / "data-small" / "fingerprints" / "maze.json"
+    made = json.loads(fp.read_text())
+    moved = sorted(made["fingerprints"])[0]
+    made["fingerprints"][moved] = "0" * 64  # as if the code that made the data had given other results
+    fp.write_text(json.dumps(made))
+    proc = snakemake(root, clone, "-j2", "paper", "--configfile", str(root / "configs" / "small.yaml"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for md in ("README.md", "baseline.md"):
+        text = (clone / "paper_report-small" / md).read_text()
+        assert text.startswith("> **Stale results.**"), md
+        assert f"maze (data made at `{made['code_revision'][:12]}`): `{moved}`" in text.split("\n\n")[0]
+        assert text.split("\n\n", 1)[1] == (small_run / "paper_report-small" / md).read_text()
+    assert "humanoid (data made" not in (clone / "paper_report-small" / "README.md").read_text()
+
+
 def test_another_wall_layout_plans_without_code_changes(root, tmp_path):
     other = tmp_path / "other.yaml"
     other.write_text(yaml.safe_dump({

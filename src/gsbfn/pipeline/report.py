@@ -21,7 +21,7 @@ from ..core.stats import difference_interval, fisher_two_sided, mean_interval, s
 from ..run.spec import humanoid_grid
 from .baseline import baseline_section
 from .data import with_notice
-from .ladder.report import learner_soundness_section
+from .ladder.report import ladder_claim_row, learner_soundness_section
 from .figures.maze import pick_run
 
 HUMANOID_LEDGER = [
@@ -522,6 +522,33 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
     return L
 
 
+HEADLINE = "## The claims at a glance"
+
+
+def claim_rows(lines: list[str]) -> list[list[str]]:
+    """The rows of a section's claims table (claim, paper, ours, AE − A, verdict), as cells."""
+    start = lines.index("| claim (paper) | paper | ours (95 % interval) | AE − A (95 % interval) or test | verdict |")
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("| "):
+            break
+        rows.append([c.strip() for c in line.strip().strip("|").split("|")])
+    return rows
+
+
+def headline(sections: list[tuple[str, list[str]]], ladder: Path | None) -> list[str]:
+    """Every claim of the paper with its verdict, one table (the README shows the same table):
+    the rows of each task's claims table, and the ladder's claim about the state's dimension."""
+    L = [HEADLINE, "", "| claim of the paper | the paper | ours | verdict |", "|---|---|---|---|"]
+    for task, lines in sections:
+        for claim, paper, ours, diff, v in claim_rows(lines):
+            ours = f"{ours}; AE − A {diff}" if diff and not diff.startswith("Fisher") else (f"{ours}; {diff}" if diff else ours)
+            L.append(f"| {task}: {claim} | {paper} | {ours} | {v} |")
+    if ladder is not None:
+        L.append(ladder_claim_row(ladder))
+    return L + [""]
+
+
 def _seed_span(seeds: list[int]) -> str:
     return f"{seeds[0]}-{seeds[-1]} ({len(seeds)})" if len(seeds) > 1 else f"{seeds[0]} (1)"
 
@@ -572,6 +599,14 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
                                                      sorted(s["methods"].items())) for t, s in sorted(sums.items())),
          f"- Configuration: `{cfg_name}` (sha256 of the resolved task configuration "
          f"`{hashlib.sha256(cfg_text.encode()).hexdigest()[:16]}`); its values are in the ledger below", ""]
+    sections = []
+    if "maze" in sums:
+        sections.append(("maze", maze_section(cfg, sums["maze"], fig_rel)))
+    if "humanoid" in sums:
+        sections.append(("humanoid", humanoid_section(cfg, sums["humanoid"], fig_rel,
+                                                      behaviours=None if behaviours is None else
+                                                      json.loads(Path(behaviours).read_text()))))
+    L += headline(sections, ladder)
     L += in_short(sums)
     if baseline is not None and "maze" in sums:
         g = json.loads(Path(baseline).read_text())["methods"]["grid"]
@@ -579,13 +614,10 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
                     f"{sum(g['success'])}/{len(g['success'])} runs with {int(np.mean(g['n_actor']))} units per network, "
                     "placed before training; the humanoid's 8-D state would need "
                     f"{_grid_count(cfg):,} at the same resolution (baseline section)."]
-    if "maze" in sums:
-        L += maze_section(cfg, sums["maze"], fig_rel)
-        if baseline is not None:
+    for task, lines in sections:
+        L += lines
+        if task == "maze" and baseline is not None:
             L += baseline_section(cfg, sums["maze"], json.loads(Path(baseline).read_text()), fig_rel)
-    if "humanoid" in sums:
-        L += humanoid_section(cfg, sums["humanoid"], fig_rel,
-                              behaviours=None if behaviours is None else json.loads(Path(behaviours).read_text()))
     if ladder is not None:
         L += learner_soundness_section(ladder)
     L += ["## Sensitivity", "",

@@ -401,3 +401,24 @@ def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> li
             "The same learner, on Gymnasium tasks with published deep-RL scores, tuned on seeds of their own and "
             "evaluated as the RL Zoo evaluates: " + "; ".join(said) + "." + extra
             + f" The rungs, the test, the costs and what they say about the humanoid: [{link}]({link}).", ""]
+
+
+def ladder_claim_row(summary_path: Path) -> str:
+    """The headline's row for the paper's claim that AE-GSBFN "overcomes the curse of
+    dimensionality": AE − A by the report's rule on every rung whose state is as large as the
+    humanoid's (8 entries) or larger: reproduced where it is reproduced on each of them, not
+    reproduced where on none, partly otherwise."""
+    summary = json.loads(Path(summary_path).read_text())
+    big = [r for r in _rows_by_dim(summary) if r["dim"] >= 8 and {"a", "ae"} <= set(r["methods"])]
+    parts, verdicts = [], []
+    for i, r in enumerate(big):
+        d = difference_interval(r["methods"]["ae"]["final_return"], r["methods"]["a"]["final_return"], seed=i)
+        verdicts.append(verdict(True, d))
+        parts.append(f"{r['env']} ({r['dim']}-D) AE − A {_est(d)}: {verdicts[-1]}")
+    if not big:
+        return "| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned | no rung of 8 or more entries | **not tested** |"
+    overall = ("reproduced" if all(v == "reproduced" for v in verdicts)
+               else "not reproduced" if not any(v in ("reproduced", "partly") for v in verdicts) else "partly")
+    return (f"| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned, with fewer units | "
+            f"final return on Gymnasium tasks with published scores ([ladder.md](ladder.md)): {'; '.join(parts)} | "
+            f"**{overall}** |")

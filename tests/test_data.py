@@ -1,0 +1,99 @@
+"""The committed results data (data/, docs/data.md): a packed run holds what the pipeline reads and
+nothing that changes between two packings; the manifest sees any changed file; the committed data
+rebuild every committed figure and report byte-identically (`snakemake -j2 paper`, no training)."""
+
+import gzip
+import json
+import shutil
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+from conftest import subprocess_env
+from gsbfn.core import config as C
+from gsbfn.core.files import read_trials_csv
+from gsbfn.pipeline.data import check_manifest, manifest, notice, pack
+from gsbfn.run.train import GYM, train
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    """A maze run, a humanoid run and a Gymnasium run, as `gsbfn train` leaves them."""
+    root = tmp_path_factory.mktemp("results")
+    cfg = C.resolve({"maze": {"trials": 12, "recording": {"path_every": 4}},
+                     "humanoid": {"trials": 3, "env": {"t_total": 1.0}, "recording": {"path_every": 1}}})
+    train("maze", "ae", 1, root / "maze" / "ae" / "seed1", cfg, progress=None, record=False)
+    train("humanoid", "a", 1, root / "humanoid" / "a" / "seed1", cfg, progress=None, record=False)
+    train(GYM, "a", 1, root / "ladder" / "Pendulum-v1" / "a" / "seed1", cfg, env_id="Pendulum-v1", env_steps=600,
+          progress=None, record=False)
+    return root
+
+
+def test_a_packed_run_holds_what_the_pipeline_reads(results, tmp_path):
+    runs = [results / "maze" / "ae" / "seed1", results / "humanoid" / "a" / "seed1",
+            results / "ladder" / "Pendulum-v1" / "a" / "seed1"]
+    pack(results, tmp_path, runs[:1], network=True)
+    pack(results, tmp_path, runs[1:2], motions=True)
+    pack(results, tmp_path, [], runs_without_trials=runs[2:])
+    full = read_trials_csv(runs[0] / "trials.csv")
+    packed = read_trials_csv(tmp_path / "maze" / "ae" / "seed1" / "trials.csv")  # (read through its .gz)
+    assert list(packed) == ["trial", "steps", "return", "success", "n_actor", "n_critic", "alloc_actor", "elim_actor",
+                            "elim_critic"]
+    for col in ("trial", "steps", "success", "n_actor", "elim_actor"):
+        assert packed[col].tolist() == full[col].tolist(), col  # integers exact
+    np.testing.assert_allclose(packed["return"], full["return"], rtol=5e-6)  # 6 significant digits
+    run = json.loads((tmp_path / "maze" / "ae" / "seed1" / "run.json").read_text())
+    orig = json.loads((runs[0] / "run.json").read_text())
+    assert run["summary"] == orig["summary"] and run["config"] == {"maze": orig["config"]["maze"]}
+    assert run["config_sha256"] == __import__("hashlib").sha256(C.canonical(orig["config"]).encode()).hexdigest()
+    assert (tmp_path / "maze" / "ae" / "seed1" / "network.npz").read_bytes() == (runs[0] / "network.npz").read_bytes()
+    # The humanoid's: its centres' percentiles, and only the motions a figure can draw.
+    hum = json.loads((tmp_path / "humanoid" / "a" / "seed1" / "run.json").read_text())
+    with np.load(runs[1] / "network.npz") as z:
+        want = np.percentile(z["actor_centres"], [5, 50, 95], axis=0)
+    np.testing.assert_array_equal(np.array(hum["actor_centre_percentiles"]), want)
+    with np.load(runs[1] / "motions.npz") as z, np.load(tmp_path / "humanoid" / "a" / "seed1" / "motions.npz") as p:
+        kept = [int(t) for t, why in zip(z["trials"], z["reasons"]) if "first success" in why or "first stage" in why]
+        assert p["trials"].tolist() == kept and len(kept) < len(z["trials"])
+        assert (p["greedy"] == z["greedy"]).all() and all((p[f"trial{t}"] == z[f"trial{t}"]).all() for t in kept)
+    assert set(read_trials_csv(tmp_path / "humanoid" / "a" / "seed1" / "trials.csv")) >= {"final_height", "max_height",
+                                                                                          "stage"}
+    # A tuning run: its record alone.
+    assert sorted(p.name for p in (tmp_path / "ladder" / "Pendulum-v1" / "a" / "seed1").iterdir()) == ["run.json"]
+
+
+def test_packing_again_gives_the_same_bytes_and_the_manifest_sees_a_change(results, tmp_path):
+    run = results / "maze" / "ae" / "seed1"
+    pack(results, tmp_path / "one", [run], network=True)
+    time.sleep(1.1)  # (a time stamp would show)
+    pack(results, tmp_path / "two", [run], network=True)
+    for f in ("trials.csv.gz", "run.json", "network.npz"):
+        assert (tmp_path / "one" / "maze" / "ae" / "seed1" / f).read_bytes() == \
+            (tmp_path / "two" / "maze" / "ae" / "seed1" / f).read_bytes(), f
+    m = manifest(tmp_path / "one")
+    (tmp_path / "one" / "manifest.json").write_text(json.dumps(m))
+    assert m["runs"]["maze/ae/seed1"]["config_sha256"] and m["file_count"] == 3
+    assert check_manifest(tmp_path / "one", tmp_path / "one" / "manifest.json") == []
+    gz = tmp_path / "one" / "maze" / "ae" / "seed1" / "trials.csv.gz"
+    gz.write_bytes(gzip.compress(gzip.decompress(gz.read_bytes()) + b"99,1,1,1,1,1,1,1,1\n", mtime=0))
+    (tmp_path / "one" / "extra.json").write_text("{}")
+    assert check_manifest(tmp_path / "one", tmp_path / "one" / "manifest.json") == [
+        "not in the manifest: extra.json", "changed: maze/ae/seed1/trials.csv.gz"]
+
+
+def test_the_notice_names_the_data_s_revision_and_what_moved(tmp_path):
+    def fp(name, rev, prints):
+        p = tmp_path / name
+        p.write_text(json.dumps({"kind": name.split("-")[0], "code_revision": rev, "fingerprints": prints}))
+        return p
+
+    made = {"maze": fp("maze-made", "abcdef1234567890", {"x": "1", "y": "2"}),
+            "humanoid": fp("humanoid-made", "0123456789abcdef", {"z": "3"})}
+    assert notice(made, {"maze": fp("maze-now", "new", {"x": "1", "y": "2"}),
+                         "humanoid": fp("humanoid-now", "new", {"z": "3"})}) == ""
+    text = notice(made, {"maze": fp("maze-now2", "new", {"x": "1", "y": "9"}),
+                         "humanoid": fp("humanoid-now2", "new", {"z": "3"})})
+    assert text.startswith("> **Stale results.**") and "maze (data made at `abcdef123456`): `y`" in text
+    assert "humanoid" not in text and "new" not in text  # never the current revision
