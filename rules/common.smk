@@ -137,6 +137,24 @@ def data_behaviours(variant):
     return f"{variant_group(variant)}/behaviours.json"
 
 
+def get_map_cells():
+    """The humanoid map's cells as its table reads them: each cell's variant, summary, curves and behaviours."""
+    return [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
+             "curves": variant_summary(n).replace("summary.json", "curves.npz"), "behaviours": data_behaviours(n)}
+            for n in HMAP]
+
+
+def get_protocol_readings():
+    """The readings run at the paper's protocol, with their map cell's behaviours."""
+    return [{**HPROT_V[n], "name": HPROT_V[n]["cell"], "summary": variant_summary(n),
+             "behaviours": data_behaviours(protocol_cell(n))} for n in HPROT]
+
+
+def get_unit_files(variants):
+    """Where each cell's (or reading's) actor units lie: cell -> units_{variant}.json."""
+    return {VARIANTS[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in variants}
+
+
 # The humanoid's positive control (rules/positive_control.smk): its readings, seeds and runs.
 from gsbfn.pipeline.positive_control import spec as pc_spec  # noqa: E402
 
@@ -211,8 +229,27 @@ LADDER_PROJECT = [t for t in config["ladder"]["project_rungs"] if t in TASKS]
 
 # Results as data (rules/data.smk): the groups of runs packed into data/, what each report reads.
 NOTICE = f"{RESULTS}/notice.md"  # the stale-results notice (empty while the data's fingerprints hold)
-SOURCES = sorted(str(p) for p in Path(SRC, "gsbfn").rglob("*") if p.suffix in (".py", ".yaml", ".urdf"))
+# The package's sources, hashed: a param of the current code's fingerprints, so that an edit recomputes
+# them, and a checkout at another path (other file paths, the same bytes) does not.
+import hashlib  # noqa: E402
+
+
+def sources_sha256():
+    h = hashlib.sha256()
+    for p in sorted(Path(SRC, "gsbfn").rglob("*")):
+        if p.suffix in (".py", ".yaml", ".urdf"):
+            h.update(p.relative_to(SRC).as_posix().encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+SOURCES_SHA256 = sources_sha256()
 EXAMPLES = config["examples"]
+
+
+def notice_of(input):
+    """The stale-results notice's text (a rule's `notice` input)."""
+    return Path(input.notice).read_text()
 
 
 def data_of(path):

@@ -16,6 +16,7 @@ rule pack_task:
     output:
         directory(f"{DATA}/{{task}}"),
     params:
+        group=lambda w: f"{RESULTS}/{w.task}",
         runs=lambda w: get_pack_runs(w.task),
         json=lambda w: " ".join(get_pack_json(w.task)),
         keep=lambda w: {"maze": "--network", "humanoid": "--motions"}[w.task],
@@ -24,7 +25,7 @@ rule pack_task:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn pack --results {RESULTS} --data {DATA} --runs {params.runs} {params.keep}"
+        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} {params.keep}"
         " --files {params.json} > {log} 2>&1"
 
 
@@ -35,6 +36,7 @@ rule pack_variant:
     output:
         directory(f"{DATA}/sensitivity/{{variant}}/{{task}}"),
     params:
+        group=lambda w: f"{SENS}/{w.variant}/{w.task}",
         runs=lambda w: get_variant_run_dirs(w.variant),
         json=lambda w: " ".join(get_variant_json(w.variant)),
     log:
@@ -42,7 +44,7 @@ rule pack_variant:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn pack --results {RESULTS} --data {DATA} --runs {params.runs} --files {params.json} > {log} 2>&1"
+        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} --files {params.json} > {log} 2>&1"
 
 
 rule pack_positive_control:
@@ -51,13 +53,14 @@ rule pack_positive_control:
     output:
         directory(f"{DATA}/positive_control/{{reading}}"),
     params:
+        group=lambda w: f"{PC}/{w.reading}",
         runs=lambda w: [f"{PC}/{w.reading}/seed{s}" for s in PC_SEEDS],
     log:
         f"{RESULTS}/logs/data/pack_positive_control_{{reading}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn pack --results {RESULTS} --data {DATA} --runs {params.runs} > {log} 2>&1"
+        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} > {log} 2>&1"
 
 
 rule pack_rung:
@@ -70,6 +73,7 @@ rule pack_rung:
     output:
         directory(f"{DATA}/ladder/{{rung}}"),
     params:
+        group=lambda w: f"{LADDER}/{w.rung}",
         runs=lambda w: get_rung_pack_runs(w.rung),
         tuning=lambda w: [d for m in get_ladder_methods(w.rung) for d in get_tuning_run_dirs(w.rung, m)],
         json=lambda w: " ".join(get_rung_json(w.rung)),
@@ -78,7 +82,7 @@ rule pack_rung:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn pack --results {RESULTS} --data {DATA} --runs {params.runs} --runs-without-trials {params.tuning}"
+        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} --runs-without-trials {params.tuning}"
         " --files {params.json} > {log} 2>&1"
 
 
@@ -98,11 +102,11 @@ rule data_fingerprint:
 
 
 rule fingerprint_now:
-    # The current code's fingerprints: the package's sources are the inputs, so an edit recomputes them.
-    input:
-        SOURCES,
+    # The current code's fingerprints: the sources' hash is a param, so an edit recomputes them.
     output:
         f"{RESULTS}/fingerprints/{{kind}}.json",
+    params:
+        sources=SOURCES_SHA256,
     log:
         f"{RESULTS}/logs/data/fingerprint_now_{{kind}}.log",
     benchmark:
@@ -140,7 +144,7 @@ rule data_manifest:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn data manifest --data {DATA} --out {output} > {log} 2>&1"
+        "gsbfn data manifest --data $(dirname {output}) --out {output} > {log} 2>&1"
 
 
 rule example_maze_recording:

@@ -64,13 +64,8 @@ rule humanoid_map_table:
         f"{RESULTS}/logs/humanoid_map/table.log",
     run:
         from gsbfn.pipeline.humanoid_map import write_humanoid_map
-
-        cells = [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
-                  "curves": variant_summary(n).replace("summary.json", "curves.npz"),
-                  "behaviours": data_behaviours(n)} for n in HMAP]
-        units = {VARIANTS[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP}
-        write_humanoid_map(config, cells, f"{DATA}/humanoid/behaviours.json", output.table, output.figure, units,
-                           notice=Path(input.notice).read_text())
+        write_humanoid_map(config, get_map_cells(), f"{DATA}/humanoid/behaviours.json", output.table, output.figure,
+                           get_unit_files(HMAP), notice=notice_of(input))
 
 
 rule humanoid_map:
@@ -92,11 +87,7 @@ rule humanoid_protocol_table:
         f"{RESULTS}/logs/humanoid_map/protocol_table.log",
     run:
         from gsbfn.pipeline.humanoid_map import write_humanoid_protocol
-
-        protocol = [{**HPROT_V[n], "name": HPROT_V[n]["cell"], "summary": variant_summary(n),
-                     "behaviours": data_behaviours(protocol_cell(n))} for n in HPROT]
-        units = {HPROT_V[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT}
-        write_humanoid_protocol(config, protocol, output[0], units, notice=Path(input.notice).read_text())
+        write_humanoid_protocol(config, get_protocol_readings(), output[0], get_unit_files(HPROT), notice=notice_of(input))
 
 
 rule humanoid_protocol:

@@ -174,6 +174,8 @@ rule ladder_aggregate:
     output:
         summary=f"{LADDER}/summary.json",
         curves=f"{LADDER}/curves.npz",
+    params:
+        root=lambda w, input: os.path.dirname(input.data[0]),
     log:
         f"{RESULTS}/logs/ladder/aggregate.log",
     benchmark:
@@ -181,7 +183,7 @@ rule ladder_aggregate:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn ladder aggregate --config {input.config} --root {DATA}/ladder"
+        "gsbfn ladder aggregate --config {input.config} --root {params.root}"
         " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
 
 

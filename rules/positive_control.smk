@@ -68,11 +68,12 @@ rule positive_control_aggregate:
 
 
 rule positive_control_report:
-    # The GSBFN main runs' summary is shown beside PPO's (aggregated from data/humanoid).
+    # The GSBFN main runs' summary is shown beside PPO's where their data are in data/humanoid (it is
+    # aggregated from them; without them this target does not train them).
     input:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
-        gsbfn_summary=f"{RESULTS}/humanoid/summary.json",
+        gsbfn_summary=[f"{RESULTS}/humanoid/summary.json"] if os.path.isdir(f"{DATA}/humanoid") else [],
         notice=NOTICE,
     output:
         table=report(f"{REPORT}/positive_control.md", caption="../report/positive_control.rst",
@@ -80,6 +81,7 @@ rule positive_control_report:
         figure=report(f"{FIGURES}/positive_control.png", caption="../report/positive_control.rst",
                       category="Positive control"),
     params:
+        gsbfn=lambda w, input: f"--gsbfn-summary {input.gsbfn_summary}" if input.gsbfn_summary else "",
         note=pc_spec.map_protocol_note(config) or "",  # which protocol readings of the map PPO covers
     log:
         f"{RESULTS}/logs/positive_control/report.log",
@@ -87,7 +89,7 @@ rule positive_control_report:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn positive-control report --summary {input.summary} --curves {input.curves}"
-        " --gsbfn-summary {input.gsbfn_summary} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
+        " {params.gsbfn} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
         " --out-figure {output.figure} > {log} 2>&1"
 
 

@@ -59,7 +59,7 @@ rule sensitivity_table:
 
         base = {Path(p).parent.name: p for p in input.base}
         variants = [(n, VARIANTS[n]["task"], VARIANTS[n].get("about", ""), variant_summary(n)) for n in SENSITIVITY]
-        write_sensitivity(base, variants, output.table, output.figure, notice=Path(input.notice).read_text())
+        write_sensitivity(base, variants, output.table, output.figure, notice=notice_of(input))
 
 
 rule sensitivity:
@@ -84,7 +84,7 @@ rule claim_map_table:
         from gsbfn.pipeline.sensitivity import write_claim_map
 
         write_claim_map(CLAIM_MAPS, lambda v: input.base if v is None else variant_summary(v["name"]),
-                        output.table, output.figures, notice=Path(input.notice).read_text())
+                        output.table, output.figures, notice=notice_of(input))
 
 
 rule claim_map:

@@ -142,8 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
 def _add_data(sub):
     """`gsbfn pack` and `gsbfn data ...`: the committed results data (data/, docs/data.md)."""
     pk = sub.add_parser("pack", help="finished runs into their compact, committed form")
-    pk.add_argument("--results", required=True, type=Path, help="the results folder the runs are under")
-    pk.add_argument("--data", required=True, type=Path, help="the data folder to write under")
+    pk.add_argument("--group", required=True, type=Path, help="the results folder the runs (and files) are under")
+    pk.add_argument("--out", required=True, type=Path, help="the data folder it becomes")
     pk.add_argument("--runs", nargs="*", type=Path, default=[], help="run folders to pack whole")
     pk.add_argument("--runs-without-trials", nargs="*", type=Path, default=[], help="run folders to pack without trials")
     pk.add_argument("--network", action="store_true", help="keep the GSBFN runs' network.npz")
@@ -478,7 +478,7 @@ def _dispatch(args) -> int:
             if not (d / "run.json").exists():
                 raise UsageError(f"--runs {d}: no run.json there (not a finished run)")
         try:
-            pack(args.results, args.data, args.runs, args.runs_without_trials, args.network, args.motions, args.files)
+            pack(args.group, args.out, args.runs, args.runs_without_trials, args.network, args.motions, args.files)
         except ValueError as exc:
             raise UsageError(str(exc)) from None
         return 0
