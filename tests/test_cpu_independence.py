@@ -21,6 +21,7 @@ from conftest import gsbfn_cmd, subprocess_env
 
 OUTPUTS = ("trials.csv", "network.npz", "motions.npz")
 RUNS = {"maze": ("ae", 150), "humanoid": ("a", 3)}  # method, trials
+GYM_RUNS = {"Pendulum-v1": ("ae", 6000), "InvertedPendulum-v5": ("ae", 6000)}  # method, env steps (MuJoCo: its extra)
 
 # An AVX2 machine without AVX-512 (the FMA that glibc's libm picks its variants by stays on).
 AVX2 = {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR", "NUMBA_CPU_NAME": "haswell",
@@ -39,9 +40,14 @@ def _train(task: str, out, played: dict | None):
     for key in AVX2:
         env.pop(key, None)  # the host as it is, unless played
     env.update(played or {})
-    method, trials = RUNS[task]
-    proc = subprocess.run(gsbfn_cmd() + ["train", "--task", task, "--method", method, "--seed", "1",
-                                         "--trials", str(trials), "--out", str(out), "--no-record", "--quiet"],
+    if task in RUNS:
+        method, n = RUNS[task]
+        what = ["--task", task, "--trials", str(n)]
+    else:
+        method, n = GYM_RUNS[task]
+        what = ["--env", task, "--env-steps", str(n)]
+    proc = subprocess.run(gsbfn_cmd() + ["train", *what, "--method", method, "--seed", "1", "--out", str(out),
+                                         "--no-record", "--quiet"],
                           capture_output=True, text=True, env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr
     return json.loads((out / "run.json").read_text())
@@ -64,3 +70,17 @@ def test_compiled_runs_do_not_depend_on_the_simd_level(task, tmp_path):
     for name in OUTPUTS:
         assert (tmp_path / "host" / name).read_bytes() == (tmp_path / "played" / name).read_bytes(), name
 
+
+
+@pytest.mark.parametrize("env_id", sorted(GYM_RUNS))
+def test_gymnasium_runs_do_not_depend_on_the_simd_level(env_id, tmp_path):
+    """The ladder's path: the compiled learner around a Gymnasium env (Pendulum's numpy physics,
+    MuJoCo's C) gives the same bytes (measured too on MountainCarContinuous-v0 and Swimmer-v5)."""
+    if env_id.endswith("-v5"):
+        pytest.importorskip("mujoco", reason="the MuJoCo rungs need the mujoco extra")
+    host = _train(env_id, tmp_path / "host", None)
+    other = _train(env_id, tmp_path / "played", PLAYED)
+    assert other["machine"]["numpy_simd"]["NPY_DISABLE_CPU_FEATURES"] == PLAYED["NPY_DISABLE_CPU_FEATURES"]
+    assert host["summary"]["total_steps"] == GYM_RUNS[env_id][1]
+    for name in OUTPUTS:
+        assert (tmp_path / "host" / name).read_bytes() == (tmp_path / "played" / name).read_bytes(), name

@@ -1,0 +1,166 @@
+"""The SLURM profile on a real one-node SLURM cluster (profiles/slurm/local-cluster.sh): the small
+configuration through `--profile profiles/slurm` gives the local executor's figures and, but for
+its timing columns, its report; every job fits the runtime and memory it asked for; a job killed at
+its time limit (TIMEOUT) resumes from its checkpoint to the bytes of an uninterrupted run.
+
+Needs root and Debian's slurm-wlm, slurmdbd, mariadb-server and munge (.ci/run installs them);
+without them every test here is skipped, with the reason.
+"""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+
+import pytest
+import yaml
+
+from conftest import gsbfn_cmd, subprocess_env
+
+STATE = "/tmp/gsbfn-slurm-tests"
+FIGS = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a", "fig8_standup", "fig9_model",
+        "fig10_stages", "fig11_bases", "baseline")
+SAME = ("trials.csv", "network.npz", "motions.npz")
+
+
+@pytest.fixture(scope="module")
+def cluster(root):
+    """The one-node cluster, started for these tests and stopped after them; its environment."""
+    script = root / "profiles" / "slurm" / "local-cluster.sh"
+    env = {**subprocess_env(), "GSBFN_SLURM_DIR": STATE, "GSBFN_SLURM_WAIT": "60"}
+    if os.geteuid() != 0:
+        pytest.skip("the local SLURM cluster needs root (its daemons run as root and munge)")
+    if not all(shutil.which(b, path=env["PATH"] + ":/usr/sbin") for b in ("slurmctld", "slurmd", "slurmdbd",
+                                                                          "mariadbd", "munged")):
+        pytest.skip("SLURM is not installed: apt-get install slurm-wlm slurmdbd mariadb-server munge "
+                    "(bash profiles/slurm/local-cluster.sh install)")
+    up = subprocess.run(["bash", str(script), "start"], env=env, capture_output=True, text=True, timeout=600)
+    if up.returncode != 0:
+        pytest.fail(f"the local SLURM cluster did not start: {up.stderr[-2000:]}")
+    env["SLURM_CONF"] = f"{STATE}/etc/slurm.conf"
+    env["PATH"] += ":/usr/sbin"
+    yield env
+    subprocess.run(["bash", str(script), "stop"], env=env, capture_output=True, text=True, timeout=300)
+
+
+def snakemake(root, workdir, env, *args, timeout=2400):
+    cmd = ["snakemake", "-s", str(root / "Snakefile"), "-d", str(workdir), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=timeout)
+
+
+def sacct_jobs(env, since: str) -> list[dict]:
+    """Every job since `since` (its batch step for the peak memory): rule, state, elapsed, limits."""
+    out = subprocess.run(["sacct", "-P", "-n", "-S", since, "-o",
+                          "JobID,Comment,State,ElapsedRaw,TimelimitRaw,ReqMem,MaxRSS"],
+                         env=env, capture_output=True, text=True, check=True).stdout
+    jobs: dict = {}
+    for line in out.splitlines():
+        jid, comment, state, elapsed, limit, req, rss = line.split("|")
+        base, _, step = jid.partition(".")
+        j = jobs.setdefault(base, {"id": base, "rss_kb": 0})
+        if not step:
+            j.update(rule=comment.removeprefix("rule_").split("_wildcards_")[0], state=state.split()[0],
+                     elapsed_s=int(elapsed or 0), limit_min=int(limit) if limit.isdigit() else None,
+                     req_mb=_mb(req))
+        elif rss:
+            j["rss_kb"] = max(j["rss_kb"], _kb(rss))
+    return list(jobs.values())
+
+
+def _kb(text: str) -> int:
+    n, unit = float(re.match(r"[\d.]+", text).group()), text[-1]
+    return int(n * {"K": 1, "M": 1024, "G": 1024**2}.get(unit, 1 / 1024))
+
+
+def _mb(text: str) -> float:
+    return _kb(text.rstrip("n").rstrip("c")) / 1024 if text else 0.0
+
+
+def _now(env) -> str:
+    return subprocess.run(["date", "+%Y-%m-%dT%H:%M:%S"], capture_output=True, text=True).stdout.strip()
+
+
+@pytest.fixture(scope="module")
+def both(root, cluster, tmp_path_factory):
+    """The small configuration with the local executor and through the SLURM profile."""
+    local, remote = tmp_path_factory.mktemp("local"), tmp_path_factory.mktemp("slurm")
+    small = str(root / "configs" / "small.yaml")
+    proc = snakemake(root, local, subprocess_env(), "-j2", "--configfile", small)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    since = _now(cluster)
+    proc = snakemake(root, remote, cluster, "--profile", str(root / "profiles" / "slurm"), "--configfile", small)
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
+    return local, remote, sacct_jobs(cluster, since)
+
+
+def test_every_training_job_ran_in_slurm_and_the_figures_are_the_local_ones(both):
+    local, remote, jobs = both
+    trained = [j for j in jobs if j["rule"] in ("train", "train_variant")]
+    runs = list((remote / "results-small").glob("**/seed*/run.json"))
+    assert trained and len(trained) == len([r for r in runs if "examples" not in str(r)])
+    assert all(j["state"] == "COMPLETED" for j in trained)
+    for name in FIGS:
+        assert (remote / "figures-small" / f"{name}.png").read_bytes() == \
+            (local / "figures-small" / f"{name}.png").read_bytes(), name
+
+
+def test_the_report_differs_only_in_its_timing_columns(both):
+    local, remote, _ = both
+    for md in ("README.md", "baseline.md"):
+        a = (local / "paper_report-small" / md).read_text().splitlines()
+        b = (remote / "paper_report-small" / md).read_text().splitlines()
+        assert len(a) == len(b), md
+        for x, y in zip(a, b):
+            if x != y:  # a row of an "Every run" table: the wall time and µs per step
+                assert x.split("|")[:-3] == y.split("|")[:-3], (x, y)
+
+
+def test_every_job_fits_the_runtime_and_memory_it_asked_for(both):
+    _, _, jobs = both
+    heavy = [j for j in jobs if j["rule"] in ("train", "train_variant")]
+    assert heavy and all(j["limit_min"] is not None for j in heavy)
+    for j in jobs:
+        if j.get("limit_min") is not None:
+            assert j["elapsed_s"] <= 60 * j["limit_min"], j
+        assert j["rss_kb"] > 0 or j["elapsed_s"] < 3, j  # the accounting gathered its memory
+        assert j["rss_kb"] / 1024 <= j["req_mb"], j
+
+
+def test_a_job_killed_at_its_time_limit_resumes_from_its_checkpoint(root, cluster, tmp_path):
+    """A run asking for one minute is killed by SLURM (TIMEOUT); the same command with its own
+    runtime resubmits it, and it resumes to the files of an uninterrupted run."""
+    cfg = tmp_path / "long.yaml"
+    # The numpy reference: over a minute on this machine, checkpointed every 20 trials.
+    cfg.write_text(yaml.safe_dump({"tasks": ["maze"], "seeds": 1, "methods": ["ae"], "results_dir": "r",
+                                   "data_dir": "d", "figures_dir": "f", "report_dir": "p",
+                                   "maze": {"trials": 3000, "backend": "numpy", "checkpoint_every": 20}}))
+    target = "r/maze/ae/seed1/run.json"
+    profile = ["--profile", str(root / "profiles" / "slurm")]
+    since = _now(cluster)
+    proc = snakemake(root, tmp_path, cluster, target, *profile, "--set-resources", "train:runtime=1",
+                     "--configfile", str(cfg))
+    assert proc.returncode != 0
+    killed = [j for j in sacct_jobs(cluster, since) if j["rule"] == "train"]
+    assert [j["state"] for j in killed] == ["TIMEOUT"], killed
+    assert (tmp_path / "r" / "maze" / "ae" / "seed1" / "checkpoint.pkl").exists()
+    assert not (tmp_path / target).exists()
+    proc = snakemake(root, tmp_path, cluster, target, *profile, "--configfile", str(cfg))
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
+    run = json.loads((tmp_path / target).read_text())
+    assert run["resumed_from_trial"] and run["resumed_from_trial"] % 20 == 0
+    ref = tmp_path / "uninterrupted"
+    subprocess.run(gsbfn_cmd() + ["train", "--task", "maze", "--method", "ae", "--seed", "1", "--config",
+                                  str(tmp_path / "r" / "maze" / "config.yaml"), "--out", str(ref), "--quiet",
+                                  "--no-record"], check=True, env=subprocess_env(), timeout=1200)
+    for f in SAME:
+        assert (tmp_path / "r" / "maze" / "ae" / "seed1" / f).read_bytes() == (ref / f).read_bytes(), f
+
+
+def test_no_daemon_listens_beyond_the_loopback_address(cluster):
+    out = subprocess.run(["ss", "-H", "-ltnp"], capture_output=True, text=True, check=True).stdout
+    mine = [line for line in out.splitlines() if re.search(r"slurm|mariadb|munge", line)]
+    assert len(mine) >= 4, out
+    for line in mine:
+        local = line.split()[3]
+        assert local.startswith("127.0.0.1:"), line
