@@ -191,14 +191,20 @@ def _add_ladder(sub):
     ag.add_argument("--root", required=True, type=Path, help="the folder holding one folder per rung")
     ag.add_argument("--out-summary", required=True, type=Path)
     ag.add_argument("--out-curves", required=True, type=Path)
-    rp = lds.add_parser("report", help="write ladder.md and its figure")
+    rp = _page_parser(lds, "report", "write ladder.md and its figure")
+    rp.add_argument("--project", nargs=2, action="append", default=[], metavar=("TASK", "SUMMARY"),
+                    help="a project task's main summary.json, shown as a rung (repeatable)")
+
+
+def _page_parser(subparsers, name: str, help_text: str):
+    """A command that writes a page of paper_report/ and its figure from an aggregate."""
+    rp = subparsers.add_parser(name, help=help_text)
     rp.add_argument("--summary", required=True, type=Path)
     rp.add_argument("--curves", required=True, type=Path)
     rp.add_argument("--out-md", required=True, type=Path)
     rp.add_argument("--out-figure", required=True, type=Path)
-    rp.add_argument("--project", nargs=2, action="append", default=[], metavar=("TASK", "SUMMARY"),
-                    help="a project task's main summary.json, shown as a rung (repeatable)")
     rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
+    return rp
 
 
 def _add_positive_control(sub):
@@ -223,15 +229,10 @@ def _add_positive_control(sub):
     ag.add_argument("--runs", required=True, nargs="+", type=Path, help="run directories")
     ag.add_argument("--out-summary", required=True, type=Path)
     ag.add_argument("--out-curves", required=True, type=Path)
-    rp = pcs.add_parser("report", help="write positive_control.md and its figure")
-    rp.add_argument("--summary", required=True, type=Path)
-    rp.add_argument("--curves", required=True, type=Path)
-    rp.add_argument("--out-md", required=True, type=Path)
-    rp.add_argument("--out-figure", required=True, type=Path)
+    rp = _page_parser(pcs, "report", "write positive_control.md and its figure")
     rp.add_argument("--gsbfn-summary", type=Path, default=None,
                     help="summary.json of the GSBFN humanoid runs, shown beside PPO's if it exists")
     rp.add_argument("--note", default=None, help="a Markdown paragraph put first (e.g. runs still missing)")
-    rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
 
 
 def _positive_control(args) -> int:
