@@ -25,3 +25,21 @@ def subprocess_env() -> dict:
     # The venv's bin first, so that `snakemake` and `python` are this interpreter's.
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     return env
+
+
+def snakemake(root, workdir, *args, timeout=900, env=None):
+    """The workflow of this checkout, run in workdir."""
+    import subprocess
+
+    cmd = ["snakemake", "-s", str(root / "Snakefile"), "-d", str(workdir), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, env=env or subprocess_env(), timeout=timeout)
+
+
+@pytest.fixture(scope="session")
+def small_run(root, tmp_path_factory):
+    """`snakemake -j2 --configfile configs/small.yaml` with the local executor (shared by the
+    pipeline's tests and the SLURM profile's, which compares its results with these)."""
+    work = tmp_path_factory.mktemp("pipeline")
+    proc = snakemake(root, work, "-j2", "--configfile", str(root / "configs" / "small.yaml"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return work

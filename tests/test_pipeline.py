@@ -7,23 +7,10 @@ import subprocess
 import pytest
 import yaml
 
-from conftest import subprocess_env
+from conftest import snakemake, subprocess_env  # (the small run, small_run, is conftest's: SLURM's tests share it)
 
 FIGS = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a",
         "fig8_standup", "fig9_model", "fig10_stages", "fig11_bases")
-
-
-def snakemake(root, workdir, *args, timeout=900):
-    cmd = ["snakemake", "-s", str(root / "Snakefile"), "-d", str(workdir), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, env=subprocess_env(), timeout=timeout)
-
-
-@pytest.fixture(scope="module")
-def small_run(root, tmp_path_factory):
-    work = tmp_path_factory.mktemp("pipeline")
-    proc = snakemake(root, work, "-j2", "--configfile", str(root / "configs" / "small.yaml"))
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return work
 
 
 def test_small_pipeline_produces_every_figure_and_the_report(small_run):

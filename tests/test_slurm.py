@@ -16,7 +16,7 @@ import subprocess
 import pytest
 import yaml
 
-from conftest import gsbfn_cmd, subprocess_env
+from conftest import gsbfn_cmd, snakemake, subprocess_env
 
 STATE = "/tmp/gsbfn-slurm-tests"
 FIGS = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a", "fig8_standup", "fig9_model",
@@ -42,11 +42,6 @@ def cluster(root):
     env["PATH"] += ":/usr/sbin"
     yield env
     subprocess.run(["bash", str(script), "stop"], env=env, capture_output=True, text=True, timeout=300)
-
-
-def snakemake(root, workdir, env, *args, timeout=2400):
-    cmd = ["snakemake", "-s", str(root / "Snakefile"), "-d", str(workdir), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=timeout)
 
 
 def sacct_jobs(env, since: str) -> list[dict]:
@@ -78,20 +73,21 @@ def _mb(text: str) -> float:
 
 
 def _now(env) -> str:
-    return subprocess.run(["date", "+%Y-%m-%dT%H:%M:%S"], capture_output=True, text=True).stdout.strip()
+    """Now, as sacct's --starttime reads it (local time)."""
+    import datetime
+
+    return datetime.datetime.now().strftime("%Y-%m-%dT%H:%M:%S")
 
 
 @pytest.fixture(scope="module")
-def both(root, cluster, tmp_path_factory):
-    """The small configuration with the local executor and through the SLURM profile."""
-    local, remote = tmp_path_factory.mktemp("local"), tmp_path_factory.mktemp("slurm")
-    small = str(root / "configs" / "small.yaml")
-    proc = snakemake(root, local, subprocess_env(), "-j2", "--configfile", small)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+def both(root, cluster, small_run, tmp_path_factory):
+    """The small configuration with the local executor (conftest's small_run) and through the SLURM profile."""
+    remote = tmp_path_factory.mktemp("slurm")
     since = _now(cluster)
-    proc = snakemake(root, remote, cluster, "--profile", str(root / "profiles" / "slurm"), "--configfile", small)
+    proc = snakemake(root, remote, "--profile", str(root / "profiles" / "slurm"), "--configfile",
+                     str(root / "configs" / "small.yaml"), env=cluster, timeout=2400)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
-    return local, remote, sacct_jobs(cluster, since)
+    return small_run, remote, sacct_jobs(cluster, since)
 
 
 def test_every_training_job_ran_in_slurm_and_the_figures_are_the_local_ones(both):
@@ -138,14 +134,14 @@ def test_a_job_killed_at_its_time_limit_resumes_from_its_checkpoint(root, cluste
     target = "r/maze/ae/seed1/run.json"
     profile = ["--profile", str(root / "profiles" / "slurm")]
     since = _now(cluster)
-    proc = snakemake(root, tmp_path, cluster, target, *profile, "--set-resources", "train:runtime=1",
-                     "--configfile", str(cfg))
+    proc = snakemake(root, tmp_path, target, *profile, "--set-resources", "train:runtime=1", "--configfile",
+                     str(cfg), env=cluster, timeout=2400)
     assert proc.returncode != 0
     killed = [j for j in sacct_jobs(cluster, since) if j["rule"] == "train"]
     assert [j["state"] for j in killed] == ["TIMEOUT"], killed
     assert (tmp_path / "r" / "maze" / "ae" / "seed1" / "checkpoint.pkl").exists()
     assert not (tmp_path / target).exists()
-    proc = snakemake(root, tmp_path, cluster, target, *profile, "--configfile", str(cfg))
+    proc = snakemake(root, tmp_path, target, *profile, "--configfile", str(cfg), env=cluster, timeout=2400)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
     run = json.loads((tmp_path / target).read_text())
     assert run["resumed_from_trial"] and run["resumed_from_trial"] % 20 == 0
