@@ -7,6 +7,7 @@ Needs root and Debian's slurm-wlm, slurmdbd, mariadb-server and munge (.ci/run i
 without them every test here is skipped, with the reason.
 """
 
+import datetime
 import json
 import os
 import re
@@ -74,8 +75,6 @@ def _mb(text: str) -> float:
 
 def _now(env) -> str:
     """Now, as sacct's --starttime reads it (local time)."""
-    import datetime
-
     return datetime.datetime.now().strftime("%Y-%m-%dT%H:%M:%S")
 
 
