@@ -13,7 +13,7 @@ rule report_config:
         f"{RESULTS}/report_config.yaml",
     params:
         section={"baseline": config["baseline"], "sensitivity": config["sensitivity"],
-                 "humanoid": {"network": config["humanoid"]["network"]}},
+                 "humanoid": {"network": config["humanoid"]["network"]}, "ladder": config["ladder"]},
     log:
         f"{RESULTS}/logs/report_config.log",
     run:

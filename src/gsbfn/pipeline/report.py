@@ -126,6 +126,26 @@ LEDGER = [
      "large box); walls ignored; zero weights; a_min = 0 inside the learner so that Eq. (10) never fires"),
 ]
 
+# The ladder's rule for a task the paper never saw (keys under ladder.): shown where the ladder's
+# summary is given (the section "Is the learner sound?").
+LADDER_LEDGER = [
+    ("The state of a task the paper never saw", "Eq. (15)'s state is the humanoid's; no rule for another task", None,
+     "s(t) is the Gymnasium env's observation, as it is"),
+    ("M of Eq. (9) for a task the paper never saw", "M = diag(4, 4) (maze), diag(2.0, 0.57, ...) (humanoid)",
+     "learner.shape_scale", "C of M_i = C / spread_i, spread_i the standard deviation of state entry i over "
+     "random-policy rollouts (0 where an entry never moves); C tuned per rung"),
+    ("delta_max against the task's reward scale", "delta_max = 0.5 with rewards of 1-20 per step",
+     "learner.reward_rms", "the learner's rewards are r(t) x reward_rms / RMS, RMS the random policy's per-step "
+     "rewards' root mean square; delta_max 0.5 (the paper's) on those"),
+    ("u_max of Eq. (1) for a task the paper never saw", "u_max = 0.5 (maze), pi/36 (humanoid)", None,
+     "half the width of the env's action box, the action centred on the box"),
+    ("The noise, gamma and T_erase of a task the paper never saw", "the maze's sigma (ours), gamma = 0.9 and "
+     "T_erase = 100 steps", "learner.agent.gamma",
+     "chosen per rung and method from ladder.tuning.grid on the tuning seeds (the value here is the default)"),
+    ("The final return of a Gymnasium task", "(the paper has none)", "learner.evaluation",
+     "the policy without noise for 10 episodes reset with fixed seeds, as the RL Zoo evaluates"),
+]
+
 # Ledger keys outside a task's section (read from the top level of the configuration).
 ROOT_SECTIONS = ("baseline",)
 SUCCESS_CRITERIA = ("greedy_rollout", "final_trial", "last_tenth")
@@ -361,16 +381,18 @@ def _map_link(cfg: dict, cells: list[str]) -> str:
     return link
 
 
-def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | None = None) -> list[str]:
+def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | None = None,
+                   ladder: bool = False) -> list[str]:
     """The interpretation ledger; sums: task -> main summary, variants: variant name -> its summary.json
-    (the variants run by this pipeline) for the measured effect of each alternative."""
+    (the variants run by this pipeline) for the measured effect of each alternative; ladder: with
+    the ladder's rule for tasks the paper never saw."""
     sums, variants = sums or {}, variants or {}
     L = ["## Interpretation ledger", "",
          "Where the paper is ambiguous, what we chose and where to change it (keys of config.yaml), and what the "
          "alternative did where a sensitivity variant measures it (same seeds; success by the headline criterion, "
          "actor units as the mean after the last trial).", ""]
-    for task, rows in (("maze", LEDGER), ("humanoid", HUMANOID_LEDGER)):
-        if task not in tasks:
+    for task, rows in (("maze", LEDGER), ("humanoid", HUMANOID_LEDGER), ("ladder", LADDER_LEDGER)):
+        if task not in tasks and not (task == "ladder" and ladder):
             continue
         L += [f"### {task}", "", "| ambiguity | the paper | our choice | config key | effect of the alternative (measured) |",
               "|---|---|---|---|---|"]
@@ -385,7 +407,8 @@ def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | 
                 else:
                     choice = f"`{_fmt_value(value)}`" + (f": {desc}" if desc else "")
                 keytxt = f"`{key}`" if root else f"`{task}.{key}`"
-            effect = measured_effect(cfg, task, key, sums.get(task), variants)
+            effect = ("each rung's tuning table: [ladder.md](ladder.md)" if task == "ladder" and key is not None
+                      else measured_effect(cfg, task, key, sums.get(task), variants))
             L.append("| " + " | ".join(_cell(x) for x in (topic, paper, choice, keytxt, effect)) + " |")
         L.append("")
     return L
@@ -631,5 +654,5 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
           "[humanoid_protocol.md](humanoid_protocol.md) (`snakemake -j2 humanoid_protocol`); a deep-RL agent (PPO) on the same "
           "environment, the positive control: [positive_control.md](positive_control.md) "
           "(`snakemake -j2 positive_control`).", ""]
-    L += ledger_section(cfg, sums, sums, variants)
+    L += ledger_section(cfg, sums, sums, variants, ladder=ladder is not None)
     atomic_write_bytes(out, with_notice("\n".join(L) + "\n", notice).encode())
