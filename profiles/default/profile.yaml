@@ -7,3 +7,6 @@
 # its output files.
 rerun-incomplete: true
 nolock: true
+# The greedy scheduler: Snakemake's default ILP one solved a program at every job's end and held a
+# quarter of a core over the ladder's 1,500 jobs (19.6 CPU minutes in 86 minutes, measured).
+scheduler: greedy
