@@ -286,6 +286,7 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
       dim: 8
       budget: 1000000
       tuning_budget: 200000  # cost: a fifth of the budget
+      seeds: 10               # cost: 10 evaluation seeds (20 x 2 methods would take most of a day here)
       extra: mujoco
       threshold: 360
       threshold_from: "Gymnasium's reward_threshold"
@@ -301,6 +302,7 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
       dim: 9
       budget: 500000
       tuning_budget: 200000  # cost: two fifths of the budget
+      seeds: 10               # cost: 10 evaluation seeds (20 x 2 methods would take most of a day here)
       extra: mujoco
       threshold: 9100
       threshold_from: "Gymnasium's reward_threshold"

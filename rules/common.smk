@@ -207,7 +207,7 @@ def get_tuning_run_dirs(env_id, method):
 
 
 def get_ladder_run_dirs(env_id, method):
-    seeds = LADDER_PPO_SEEDS if method == "ppo" else LADDER_SEEDS
+    seeds = LADDER_PPO_SEEDS if method == "ppo" else gconf.ladder_seeds(config, get_rung(env_id))
     return [f"{LADDER}/{env_id}/{method}/seed{s}" for s in seeds]
 
 

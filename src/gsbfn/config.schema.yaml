@@ -826,6 +826,7 @@ properties:
             dim: {description: "The observation's length (checked against the env when it is made).", type: integer, minimum: 1}
             budget: {description: Env steps per evaluation run (and per PPO run)., type: integer, minimum: 1}
             tuning_budget: {description: "Env steps per tuning run (default: the budget).", type: integer, minimum: 1}
+            seeds: {description: "Evaluation runs per GSBFN method on this rung (default: ladder.seeds; at least 10 where cost forces fewer).", type: integer, minimum: 1}
             extra: {description: "The optional extra the env needs (mujoco), if any.", type: string}
             threshold: {description: "A return that counts as solved, for the time to reach it.", type: number}
             threshold_from: {type: string}
@@ -909,6 +910,7 @@ properties:
             dim: 8
             budget: 1000000
             tuning_budget: 200000
+            seeds: 10
             extra: mujoco
             threshold: 360
             threshold_from: "Gymnasium's reward_threshold"
@@ -924,6 +926,7 @@ properties:
             dim: 9
             budget: 500000
             tuning_budget: 200000
+            seeds: 10
             extra: mujoco
             threshold: 9100
             threshold_from: "Gymnasium's reward_threshold"

@@ -417,6 +417,12 @@ def grid_values(cfg: dict) -> dict:
     return {k: _get_key(lad["learner"], k) for k, _ in grid_axes(lad["tuning"]["grid"])}
 
 
+def ladder_seeds(cfg: dict, rung: dict) -> list[int]:
+    """A rung's evaluation seeds: its own count (where cost forces fewer) or ladder.seeds, from first_seed."""
+    n = rung.get("seeds", cfg["ladder"]["seeds"])
+    return list(range(cfg["first_seed"], cfg["first_seed"] + n))
+
+
 def ladder_methods(cfg: dict, rung: dict) -> list[str]:
     """The methods run on a rung: ladder.methods, and the grid where the state is small enough."""
     lad = cfg["ladder"]

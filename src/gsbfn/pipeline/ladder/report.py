@@ -299,6 +299,16 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
 
 
 # ---------------------------------------------------------------------- the page
+def _seed_counts(rungs: list[dict], seeds: list[int]) -> str:
+    """How many evaluation seeds each GSBFN method has, and where cost forced fewer."""
+    fewer = [(r["env"], len(next(m for k, m in r["methods"].items() if k != "ppo")["seeds"])) for r in rungs]
+    fewer = [(e, n) for e, n in fewer if n < len(seeds)]
+    text = f"{len(seeds)} evaluation seeds per GSBFN method ({seeds[0]}–{seeds[-1]})"
+    if fewer:
+        text += "; for cost, " + ", ".join(f"{n} on {e}" for e, n in fewer) + " (`ladder.rungs[].seeds`)"
+    return text + "."
+
+
 def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
     lad_rungs = _rows_by_dim(summary)
     learn_rows, verdicts = learns_table(summary)
@@ -340,7 +350,7 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
          f"- **Evaluation** as the RL Zoo does it: after training, the policy without noise for "
          f"{summary['evaluation']['episodes']} episodes, the k-th reset with seed {summary['evaluation']['seed']:,} + k "
          "(the same episodes for every run, PPO's too); a run's final return is their mean. "
-         f"{len(seeds)} evaluation seeds per GSBFN method ({seeds[0]}–{seeds[-1]}).",
+         + _seed_counts(lad_rungs, seeds),
          f"- **Learns** within its budget when the lower end of the 95 % bootstrap interval of (mean final return − "
          f"the random policy's mean over its {lad_rungs[0]['random']['episodes']} episodes) exceeds {margin:g} × "
          "(reference − random), the reference being the best of the published scores and our PPO's mean.",

@@ -150,7 +150,7 @@ def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dic
                    methods={}, tuning={})
         curves[f"{rung['env']}__steps"] = np.linspace(0, rung["budget"], CURVE_BINS + 1)[1:]
         for m in C.ladder_methods(cfg, rung):
-            entry, cv, runs = _gsbfn_method(root, rung, m, seeds)
+            entry, cv, runs = _gsbfn_method(root, rung, m, C.ladder_seeds(cfg, rung))
             out["methods"][m] = entry
             out["tuning"][m] = _read_json(root / rung["env"] / m / "tuning.json")
             for k, v in cv.items():
