@@ -330,6 +330,15 @@ def get_paper_outputs():
     return out
 
 
+def get_rebuild_outputs(wildcards):
+    """`snakemake paper`'s targets; without the default report's data it would train: it stops instead."""
+    missing = [g for g in PAPER_GROUPS["main"][1] if not os.path.isdir(g)]
+    if missing:
+        raise WorkflowError(f"snakemake paper rebuilds from {DATA}/, which lacks {', '.join(missing)}: "
+                            "`snakemake -j2` trains the runs and packs them there")
+    return get_paper_outputs()
+
+
 def get_data_groups():
     """The data groups the default pipeline writes, and any other present in data/."""
     groups = set(PAPER_GROUPS["main"][1])

@@ -186,4 +186,4 @@ rule paper:
     # Every figure and report rebuilt from data/ (no training): the aggregates are missing in a
     # fresh clone, so each is made again from the packed runs, and the figures and reports after them.
     input:
-        get_paper_outputs(),
+        get_rebuild_outputs,
