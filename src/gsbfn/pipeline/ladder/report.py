@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import warnings
 import os
 from pathlib import Path
 
@@ -154,6 +155,25 @@ def cost_table(summary: dict) -> list[str]:
     return L
 
 
+def rung_cost_table(summary: dict) -> list[str]:
+    """What each rung cost in all: the tuning runs, the evaluation runs and PPO's, in env steps and
+    in the runs' own time (wall time for the tuning runs, training time for the others)."""
+    L = ["| rung | tuning runs: env steps, time | evaluation runs: env steps, time | our PPO: env steps, time | "
+         "in all |", "|---" * 5 + "|"]
+    for r in _rows_by_dim(summary):
+        tune_steps = sum(sum(c["env_steps"]) for t in r["tuning"].values() for c in t["cells"])
+        tune_s = sum(s or 0.0 for t in r["tuning"].values() for c in t["cells"] for s in c["wall_time_s"])
+        ev = [e for k, e in r["methods"].items() if k != "ppo"]
+        ev_steps = sum(sum(e["env_steps"]) for e in ev)
+        ev_s = sum(s or 0.0 for e in ev for s in e["train_seconds"])
+        p = r["methods"].get("ppo")
+        p_steps, p_s = (sum(p["env_steps"]), sum(s or 0.0 for s in p["train_seconds"])) if p else (0, 0.0)
+        L.append(f"| {r['env']} | {tune_steps / 1e6:.1f} M, {_dur(tune_s)} | {ev_steps / 1e6:.1f} M, {_dur(ev_s)} | "
+                 f"{p_steps / 1e6:.1f} M, {_dur(p_s)} | {(tune_steps + ev_steps + p_steps) / 1e6:.1f} M, "
+                 f"{_dur(tune_s + ev_s + p_s)} |")
+    return L
+
+
 def tuning_tables(summary: dict) -> list[str]:
     """Per rung, every cell of the grid (a row) and each method's mean final return over the tuning
     seeds there (a method that does not read a key ran one cell for all its values)."""
@@ -265,6 +285,7 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
 
     cv = np.load(curves_path)
     rungs = _rows_by_dim(summary)
+    warnings.simplefilter("ignore", RuntimeWarning)  # (a bin before any episode ends is nan for every seed)
     fig, axes = plt.subplots(2, len(rungs), figsize=(3.1 * len(rungs), 5.6), squeeze=False)
     style = dict(METHOD_STYLE)
     style["ppo"] = {"label": "our PPO", "color": "#27ae60", "linestyle": "-."}
@@ -375,6 +396,8 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
          "machines below while other jobs shared them; a threshold is reached at the first episode whose last 10 "
          "training episodes average it.", "",
          *cost_table(summary), "",
+         "Each rung in all (the time as the runs measured it, two at a time on the two cores):", "",
+         *rung_cost_table(summary), "",
          "## Tuning", "", *tuning_tables(summary),
          "## Where the runs ran", "",
          *[f"- {describe(e)}" for e in summary["environments"]], ""]
