@@ -71,3 +71,16 @@ def test_the_readme_s_commands_name_targets_and_files_that_exist(root):
             if tool in ("python", "python3") and words[1:2] and words[1].endswith(".py"):
                 assert (root / words[1]).exists(), line
     assert {"snakemake", "rerun"} <= seen
+
+
+def test_the_readme_s_headline_numbers_are_the_report_s(root):
+    """The README's headline table is copied from the committed report: every number in it is there."""
+    readme = (root / "README.md").read_text()
+    block = re.search(r"<!-- headline:.*?-->\n(.*?)<!-- /headline -->", readme, flags=re.S)
+    assert block, "the README has no headline table"
+    rows = [r for r in block.group(1).splitlines() if r.startswith("|") and not r.startswith("|---")][1:]
+    assert len(rows) >= 4
+    report = (root / "paper_report" / "README.md").read_text()
+    numbers = {n for r in rows for n in re.findall(r"-?\d+(?:\.\d+)?(?:/\d+)?", r)}
+    missing = sorted(n for n in numbers if n not in report)
+    assert not missing, missing

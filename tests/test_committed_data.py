@@ -1,0 +1,59 @@
+"""The committed figures and reports are what the committed data and the current code make:
+`snakemake -j2 paper` on a copy of the repository's tracked files, with figures/ and
+paper_report/ deleted, gives them back byte for byte, without training. While data/ is still
+being regenerated (no manifest yet), the rebuild must refuse, naming what data/ lacks, and the
+README must say that data/ is incomplete: never a repository that looks complete and is not."""
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+from conftest import snakemake, subprocess_env
+
+# A training rule's row in Snakemake's job stats.
+TRAINING_JOB = r"^(train|train_variant|positive_control_train|ladder_tune|ladder_train|ladder_ppo)\s+\d+$"
+
+
+def _tracked(root) -> list[str]:
+    out = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True, check=True)
+    return [f for f in out.stdout.decode().split("\0") if f and (root / f).is_file()]
+
+
+def _copy(root, files, dest):
+    for f in files:
+        (dest / f).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / f, dest / f)
+
+
+def test_committed_figures_and_reports_are_rebuilt_from_committed_data(root, tmp_path):
+    files = _tracked(root)
+    copy = tmp_path / "clone"
+    _copy(root, files, copy)
+    if "data/manifest.json" not in files:
+        proc = snakemake(copy, copy, "-j2", "paper", timeout=300)
+        assert proc.returncode != 0
+        assert "snakemake paper rebuilds from data/, which lacks" in proc.stdout + proc.stderr
+        assert "`data/` is being regenerated" in (root / "README.md").read_text()
+        print("data/ has no manifest yet: the rebuild refuses and the README says data/ is incomplete")
+        return
+    committed = [f for f in files if f.startswith(("figures/", "paper_report/"))]
+    for f in committed:
+        (copy / f).unlink()
+    start = time.monotonic()
+    proc = snakemake(copy, copy, "-j2", "paper", timeout=900)
+    elapsed = time.monotonic() - start
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    log = proc.stdout + proc.stderr
+    assert "Job stats" in log
+    assert not re.findall(TRAINING_JOB, log, flags=re.M), "the rebuild trained"
+    differ = [f for f in committed if not (copy / f).exists() or (copy / f).read_bytes() != (root / f).read_bytes()]
+    assert not differ, differ
+    check = subprocess.run([sys.executable, "-m", "gsbfn", "data", "check", "--data", str(root / "data"),
+                            "--manifest", str(root / "data" / "manifest.json")],
+                           capture_output=True, text=True, env=subprocess_env())
+    assert check.returncode == 0, check.stdout + check.stderr
+    print(f"rebuilt {len(committed)} committed files from data/ in {elapsed:.0f} s "
+          f"({json.loads((root / 'data' / 'manifest.json').read_text())['bytes'] / 1e6:.1f} MB of data)")
