@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 from conftest import snakemake, subprocess_env
 
@@ -57,3 +58,19 @@ def test_committed_figures_and_reports_are_rebuilt_from_committed_data(root, tmp
     assert check.returncode == 0, check.stdout + check.stderr
     print(f"rebuilt {len(committed)} committed files from data/ in {elapsed:.0f} s "
           f"({json.loads((root / 'data' / 'manifest.json').read_text())['bytes'] / 1e6:.1f} MB of data)")
+
+
+def test_the_example_recordings_replay(root):
+    """`rerun data/recordings/…` on a fresh clone: each example loads, and holds the allocation
+    history (the units' counts and the allocation/elimination events)."""
+    rerun = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+    assert rerun, "the rerun-sdk's `rerun` command is missing"
+    for name in ("maze-ae-seed1.rrd", "humanoid-ae-seed1.rrd"):
+        rrd = root / "data" / "recordings" / name
+        assert rrd.is_file() and rrd.stat().st_size < 5e6, rrd
+        verify = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True, text=True)
+        assert verify.returncode == 0, verify.stderr[-2000:]
+        stats = subprocess.run([rerun, "rrd", "stats", str(rrd)], capture_output=True, text=True)
+        assert stats.returncode == 0, stats.stderr[-2000:]
+        for entity in ("/counts/actor", "/counts/critic", "/events"):
+            assert f"{entity}:" in stats.stdout, (name, entity)
