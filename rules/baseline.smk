@@ -40,7 +40,7 @@ rule baseline_table:
         config=f"{RESULTS}/report_config.yaml",
         main=f"{RESULTS}/maze/summary.json",
         grid=f"{BASELINE}/maze/summary.json",
-        notice=NOTICE,
+        notice=notice_for("maze"),
     output:
         table=report(f"{REPORT}/baseline.md", caption="../report/baseline.rst", category="Baseline"),
         figure=report(f"{FIGURES}/baseline.png", caption="../report/baseline.rst", category="Baseline"),

@@ -228,7 +228,15 @@ LADDER_PROJECT = [t for t in config["ladder"]["project_rungs"] if t in TASKS]
 
 
 # Results as data (rules/data.smk): the groups of runs packed into data/, what each report reads.
-NOTICE = f"{RESULTS}/notice.md"  # the stale-results notice (empty while the data's fingerprints hold)
+def notice_for(*kinds):
+    """The stale-results notice of a page that reads data of these kinds (rule data_notice; empty
+    while their fingerprints hold). A page names only the kinds it reads, so that a report never
+    requires (and so trains) the runs of data it does not show."""
+    return f"{RESULTS}/notice/{'+'.join(sorted(set(kinds))) or 'none'}.md"
+
+
+def notice_kinds(name):
+    return [] if name == "none" else name.split("+")
 # The package's sources, hashed: a param of the current code's fingerprints, so that an edit recomputes
 # them, and a checkout at another path (other file paths, the same bytes) does not.
 import hashlib  # noqa: E402

@@ -7,6 +7,10 @@ localrules:
     data_notice,
 
 
+wildcard_constraints:
+    kinds=r"none|[a-z]+(\+[a-z]+)*",
+
+
 rule pack_task:
     # A task's main runs (the maze's with their networks, the humanoid's with their drawable
     # motions and the main reading's behaviours).
@@ -118,14 +122,14 @@ rule fingerprint_now:
 
 
 rule data_notice:
-    # Empty when no fingerprint moved; else the paragraph every rebuilt report opens with.
+    # Empty when no fingerprint of the kinds a page reads moved; else the paragraph the page opens with.
     input:
-        made=[f"{DATA}/fingerprints/{k}.json" for k in FINGERPRINT_KINDS],
-        now=[f"{RESULTS}/fingerprints/{k}.json" for k in FINGERPRINT_KINDS],
+        made=lambda w: [f"{DATA}/fingerprints/{k}.json" for k in notice_kinds(w.kinds)],
+        now=lambda w: [f"{RESULTS}/fingerprints/{k}.json" for k in notice_kinds(w.kinds)],
     output:
-        NOTICE,
+        f"{RESULTS}/notice/{{kinds}}.md",
     log:
-        f"{RESULTS}/logs/data/notice.log",
+        f"{RESULTS}/logs/data/notice_{{kinds}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:

@@ -56,7 +56,7 @@ rule humanoid_map_table:
         summaries=[variant_summary(n) for n in HMAP],
         data=[variant_group(n) for n in HMAP],  # (their behaviours.json)
         units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP],
-        notice=NOTICE,
+        notice=notice_for("humanoid"),
     output:
         table=report(f"{REPORT}/humanoid_map.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
         figure=report(f"{FIGURES}/humanoid_map.png", caption="../report/humanoid_map.rst", category="Humanoid map"),
@@ -80,7 +80,7 @@ rule humanoid_protocol_table:
         summaries=[variant_summary(n) for n in HPROT],
         data=[variant_group(protocol_cell(n)) for n in HPROT],  # (the map cells' behaviours.json)
         units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT],
-        notice=NOTICE,
+        notice=notice_for("humanoid"),
     output:
         report(f"{REPORT}/humanoid_protocol.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
     log:

@@ -192,7 +192,7 @@ rule ladder_report:
         summary=f"{LADDER}/summary.json",
         curves=f"{LADDER}/curves.npz",
         project=[f"{RESULTS}/{t}/summary.json" for t in LADDER_PROJECT],
-        notice=NOTICE,
+        notice=notice_for("gym", *LADDER_PROJECT),
     output:
         table=report(f"{REPORT}/ladder.md", caption="../report/ladder.rst", category="Ladder"),
         figure=report(f"{FIGURES}/ladder.png", caption="../report/ladder.rst", category="Ladder"),

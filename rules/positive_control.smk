@@ -74,7 +74,7 @@ rule positive_control_report:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
         gsbfn_summary=[f"{RESULTS}/humanoid/summary.json"] if os.path.isdir(f"{DATA}/humanoid") else [],
-        notice=NOTICE,
+        notice=notice_for(*(["humanoid"] if os.path.isdir(f"{DATA}/humanoid") else [])),
     output:
         table=report(f"{REPORT}/positive_control.md", caption="../report/positive_control.rst",
                      category="Positive control"),

@@ -13,7 +13,7 @@ rule report:
         behaviours=[f"{DATA}/humanoid"] if "humanoid" in TASKS else [],
         # The ladder's answer to "is the learner sound?", where its data are in data/.
         ladder=[f"{LADDER}/summary.json"] if has_data("ladder") else [],
-        notice=NOTICE,
+        notice=notice_for(*TASKS, *(["gym"] if has_data("ladder") else [])),
     output:
         report(f"{REPORT}/README.md", caption="../report/paper_report.rst", category="Report"),
     params:

@@ -48,7 +48,7 @@ rule sensitivity_table:
     input:
         base=sorted({f"{RESULTS}/{VARIANTS[n]['task']}/summary.json" for n in SENSITIVITY}),
         variants=[variant_summary(n) for n in SENSITIVITY],
-        notice=NOTICE,
+        notice=notice_for(*(VARIANTS[n]["task"] for n in SENSITIVITY)),
     output:
         table=report(f"{REPORT}/sensitivity.md", caption="../report/sensitivity.rst", category="Sensitivity"),
         figure=report(f"{FIGURES}/sensitivity.png", caption="../report/sensitivity.rst", category="Sensitivity"),
@@ -73,7 +73,7 @@ rule claim_map_table:
     input:
         base=f"{RESULTS}/{config['claim_map']['task']}/summary.json",
         cells=[variant_summary(n) for n in MAP_CELLS],
-        notice=NOTICE,
+        notice=notice_for(config["claim_map"]["task"]),
     output:
         table=report(f"{REPORT}/claim_map.md", caption="../report/claim_map.rst", category="Sensitivity"),
         figures=[report(f"{FIGURES}/{m['figure']}.png", caption="../report/claim_map.rst", category="Sensitivity")

@@ -123,7 +123,9 @@ def test_paper_rebuilds_every_figure_and_report_from_data_alone(root, small_run,
     for d in ("figures-small", "paper_report-small"):
         for f in (small_run / d).iterdir():
             assert (clone / d / f.name).read_bytes() == f.read_bytes(), f.name
-    assert not (clone / "results-small" / "notice.md").read_text()  # the data's fingerprints hold
+    notices = sorted((clone / "results-small" / "notice").glob("*.md"))
+    assert "humanoid+maze.md" in [n.name for n in notices]  # the main report's: the kinds it reads
+    assert not any(n.read_text() for n in notices)  # the data's fingerprints hold
 
 
 def test_a_moved_fingerprint_makes_every_rebuilt_report_say_so(root, small_run, tmp_path):

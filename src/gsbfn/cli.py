@@ -162,8 +162,9 @@ def _add_data(sub):
     fp.add_argument("--kind", required=True, choices=("maze", "humanoid", "gym"))
     fp.add_argument("--out", required=True, type=Path)
     nt = dts.add_parser("notice", help="the stale-results notice (empty when no fingerprint moved)")
-    nt.add_argument("--data-fingerprints", required=True, nargs="+", type=Path)
-    nt.add_argument("--now", required=True, nargs="+", type=Path)
+    # none while data/ holds no fingerprint yet: nothing is stale, the notice is empty
+    nt.add_argument("--data-fingerprints", required=True, nargs="*", type=Path)
+    nt.add_argument("--now", required=True, nargs="*", type=Path)
     nt.add_argument("--out", required=True, type=Path)
 
 
