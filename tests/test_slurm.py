@@ -73,6 +73,12 @@ def _mb(text: str) -> float:
     return _kb(text.rstrip("n").rstrip("c")) / 1024 if text else 0.0
 
 
+# The one-node cluster answers at once: poll every 5 s, not the plugin's 40 s (growing by 10 s to
+# 180 s while nothing finishes), which made these tests wait most of their 25 minutes. The profile
+# keeps the plugin's default for a real cluster's controller.
+QUICK_POLL = ["--slurm-init-seconds-before-status-checks", "5"]
+
+
 def _now(env) -> str:
     """Now, as sacct's --starttime reads it (local time)."""
     return datetime.datetime.now().strftime("%Y-%m-%dT%H:%M:%S")
@@ -83,7 +89,7 @@ def both(root, cluster, small_run, tmp_path_factory):
     """The small configuration with the local executor (conftest's small_run) and through the SLURM profile."""
     remote = tmp_path_factory.mktemp("slurm")
     since = _now(cluster)
-    proc = snakemake(root, remote, "--profile", str(root / "profiles" / "slurm"), "--configfile",
+    proc = snakemake(root, remote, "--profile", str(root / "profiles" / "slurm"), *QUICK_POLL, "--configfile",
                      str(root / "configs" / "small.yaml"), env=cluster, timeout=2400)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
     return small_run, remote, sacct_jobs(cluster, since)
@@ -131,7 +137,7 @@ def test_a_job_killed_at_its_time_limit_resumes_from_its_checkpoint(root, cluste
                                    "data_dir": "d", "figures_dir": "f", "report_dir": "p",
                                    "maze": {"trials": 3000, "backend": "numpy", "checkpoint_every": 20}}))
     target = "r/maze/ae/seed1/run.json"
-    profile = ["--profile", str(root / "profiles" / "slurm")]
+    profile = ["--profile", str(root / "profiles" / "slurm"), *QUICK_POLL]
     since = _now(cluster)
     proc = snakemake(root, tmp_path, target, *profile, "--set-resources", "train:runtime=1", "--configfile",
                      str(cfg), env=cluster, timeout=2400)
