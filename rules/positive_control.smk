@@ -67,14 +67,17 @@ rule positive_control_aggregate:
         " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
 
 
+PC_SHOWS_GSBFN = os.path.isdir(f"{DATA}/humanoid")
+
+
 rule positive_control_report:
     # The GSBFN main runs' summary is shown beside PPO's where their data are in data/humanoid (it is
     # aggregated from them; without them this target does not train them).
     input:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
-        gsbfn_summary=[f"{RESULTS}/humanoid/summary.json"] if os.path.isdir(f"{DATA}/humanoid") else [],
-        notice=notice_for(*(["humanoid"] if os.path.isdir(f"{DATA}/humanoid") else [])),
+        gsbfn_summary=[f"{RESULTS}/humanoid/summary.json"] if PC_SHOWS_GSBFN else [],
+        notice=notice_for(*(["humanoid"] if PC_SHOWS_GSBFN else [])),
     output:
         table=report(f"{REPORT}/positive_control.md", caption="../report/positive_control.rst",
                      category="Positive control"),

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import itertools
 import json
-import warnings
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -277,6 +277,16 @@ def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
 
 
 # ---------------------------------------------------------------------- figure
+def _over_seeds(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per bin, the mean over seeds and its 95 % half-width (a bin before any episode ends is nan
+    for every seed: nan, without numpy's warning)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(y, axis=0)
+        half = 1.96 * np.nanstd(y, axis=0, ddof=1) / np.sqrt(np.sum(np.isfinite(y), axis=0)) if len(y) > 1 else 0 * mean
+    return mean, half
+
+
 def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
     """One column per rung (by state dimension): the learning curves (mean return of the episodes
     ending in each fiftieth of the budget, mean and 95 % band over seeds; the random policy and the
@@ -285,7 +295,6 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
 
     cv = np.load(curves_path)
     rungs = _rows_by_dim(summary)
-    warnings.simplefilter("ignore", RuntimeWarning)  # (a bin before any episode ends is nan for every seed)
     fig, axes = plt.subplots(2, len(rungs), figsize=(3.1 * len(rungs), 5.6), squeeze=False)
     style = dict(METHOD_STYLE)
     style["ppo"] = {"label": "our PPO", "color": "#27ae60", "linestyle": "-."}
@@ -297,14 +306,13 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
             if key not in cv:
                 continue
             y = cv[key]
-            mean = np.nanmean(y, axis=0)
-            half = 1.96 * np.nanstd(y, axis=0, ddof=1) / np.sqrt(np.sum(np.isfinite(y), axis=0)) if len(y) > 1 else 0 * mean
+            mean, half = _over_seeds(y)
             st = style[k]
             top.plot(x, mean, color=st["color"], linestyle=st["linestyle"], label=f"{st['label']} ({len(y)})")
             top.fill_between(x, mean - half, mean + half, color=st["color"], alpha=0.15, linewidth=0)
             ukey = f"{r['env']}__{k}__n_actor"
             if ukey in cv:
-                bottom.plot(x, np.nanmean(cv[ukey], axis=0), color=st["color"], linestyle=st["linestyle"])
+                bottom.plot(x, _over_seeds(cv[ukey])[0], color=st["color"], linestyle=st["linestyle"])
         top.axhline(r["random"]["mean_return"], color="#999999", linewidth=0.8, linestyle="--", label="random policy")
         if r["anchors"]:
             best = max(r["anchors"], key=lambda a: a["score"])
