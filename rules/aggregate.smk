@@ -1,7 +1,7 @@
 rule aggregate:
     # From the packed runs in data/ (rules/data.smk), never from results/.
     input:
-        data=f"{DATA}/{{task}}",
+        data=lambda w: data_items(f"{DATA}/{w.task}"),
     output:
         summary=f"{RESULTS}/{{task}}/summary.json",
         curves=f"{RESULTS}/{{task}}/curves.npz",

@@ -22,7 +22,7 @@ rule report_config:
 
 use rule aggregate as aggregate_baseline with:
     input:
-        data=f"{DATA}/maze",
+        data=data_items(f"{DATA}/maze"),
     output:
         summary=f"{BASELINE}/{{task}}/summary.json",
         curves=f"{BASELINE}/{{task}}/curves.npz",
@@ -36,7 +36,7 @@ use rule aggregate as aggregate_baseline with:
 
 rule baseline_table:
     input:
-        data=f"{DATA}/maze",  # (its config.yaml)
+        data=data_items(f"{DATA}/maze"),  # (its config.yaml)
         config=f"{RESULTS}/report_config.yaml",
         main=f"{RESULTS}/maze/summary.json",
         grid=f"{BASELINE}/maze/summary.json",
@@ -48,7 +48,7 @@ rule baseline_table:
         f"{RESULTS}/logs/baseline_table.log",
     run:
         from gsbfn.pipeline.baseline import write_baseline
-        write_baseline(gconf.load_many([f"{input.data}/config.yaml", input.config]), input.main, input.grid,
+        write_baseline(gconf.load_many([f"{DATA}/maze/config.yaml", input.config]), input.main, input.grid,
                        output.table, output.figure, notice=notice_of(input))
 
 

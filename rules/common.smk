@@ -1,4 +1,6 @@
 # Shared helpers: the validated configuration, paths, and the list of final outputs.
+import hashlib
+import json
 import os
 import shlex
 import sys
@@ -55,6 +57,13 @@ def get_train_runtime(wildcards):
     """Minutes a training job may run (SLURM `runtime`)."""
     trials = config[wildcards.task]["trials"]
     return int(10 + 3 * TRIAL_SECONDS[wildcards.task] * trials / 60)
+
+
+def config_sha256(section):
+    """A training job's configuration file, hashed: its param. The file is an ancient() input, written
+    when the Snakefile is read (write_derived_configs), so that its fresh mtime in a fresh clone does
+    not make the runs already packed in data/ due again; a changed section retrains (params trigger)."""
+    return hashlib.sha256(gconf.yaml_text(section).encode()).hexdigest()
 
 
 def get_run_dirs(task):
@@ -239,7 +248,6 @@ def notice_kinds(name):
     return [] if name == "none" else name.split("+")
 # The package's sources, hashed: a param of the current code's fingerprints, so that an edit recomputes
 # them, and a checkout at another path (other file paths, the same bytes) does not.
-import hashlib  # noqa: E402
 
 
 def sources_sha256():
@@ -284,16 +292,72 @@ def get_rung_pack_runs(rung):
     return [d for m in get_ladder_methods(rung) + ["ppo"] for d in get_ladder_run_dirs(rung, m)]
 
 
+def get_rung_tuning_runs(rung):
+    return [d for m in get_ladder_methods(rung) for d in get_tuning_run_dirs(rung, m)]
+
+
 def get_rung_json(rung):
     return [f"{LADDER}/{rung}/random.json"] + [f"{LADDER}/{rung}/{m}/tuning.json" for m in get_ladder_methods(rung)]
 
 
+def prefix_of(path, rel):
+    """path (a job's file) less its trailing part rel: the results or data folder it lies under."""
+    return path[: len(path) - len(rel)].rstrip(os.sep)
+
+
+def pack_args(run):
+    """How pack_run packs one run (its path under results/): the maze's main and grid runs with
+    their networks, the humanoid's main runs with their drawable motions, a ladder tuning run as its
+    record alone (the tuning table reads nothing else), any other run (PPO's included) whole."""
+    src = f"{RESULTS}/{run}"
+    if run.startswith("ladder/") and "/tuning/" in run:
+        return f"--runs-without-trials {src}"
+    keep = {"maze": " --network", "humanoid": " --motions"}.get(Path(run).parts[0], "")
+    return f"--runs {src}{keep}"
+
+
+def data_items(group):
+    """What a data group (a task's main runs, a sensitivity variant, a positive-control reading, a
+    ladder rung: a folder under data/) holds once complete: its packed runs and small files. Each run
+    is packed on its own (the pack_run rule), so a group fills up run by run, across sittings: a run
+    already in data/ is never trained again by the targets that read data/ (a missing input of an
+    existing output is not remade)."""
+    rel = Path(os.path.relpath(group, DATA)).parts
+    if rel[0] == "sensitivity":
+        paths = get_variant_run_dirs(rel[1]) + get_variant_json(rel[1])
+    elif rel[0] == "positive_control":
+        paths = [f"{PC}/{rel[1]}/seed{s}" for s in PC_SEEDS]
+    elif rel[0] == "ladder":
+        paths = get_rung_pack_runs(rel[1]) + get_rung_tuning_runs(rel[1]) + get_rung_json(rel[1])
+    else:
+        paths = get_pack_runs(rel[0]) + get_pack_json(rel[0])
+    return [data_of(p) for p in paths]
+
+
+def missing_items(group):
+    return [p for p in data_items(group) if not os.path.exists(p)]
+
+
+def is_complete(group):
+    return not missing_items(group)
+
+
 def get_fingerprinted_runs(kind):
-    """The runs whose retraining recomputes a kind's data fingerprint: its main runs (the ladder's
-    evaluation runs for the Gymnasium envs)."""
+    """A kind's main runs (the ladder's evaluation runs for the Gymnasium envs), under results/."""
     if kind == "gym":
-        return [f"{d}/run.json" for r in LADDER_RUNGS for m in get_ladder_methods(r) for d in get_ladder_run_dirs(r, m)]
-    return [f"{d}/run.json" for d in get_run_dirs(kind)]
+        return [d for r in LADDER_RUNGS for m in get_ladder_methods(r) for d in get_ladder_run_dirs(r, m)]
+    return get_run_dirs(kind)
+
+
+def get_fingerprint_inputs(kind):
+    """A kind's packed main runs, which recompute its data fingerprint when one is packed again. One
+    that data/ holds without results/ behind it is an ancient() input, so that a fresh clone (whose
+    checkout may give the packed runs later mtimes than the fingerprint file) computes nothing again."""
+    out = []
+    for d in get_fingerprinted_runs(kind):
+        packed = data_of(d)
+        out.append(ancient(packed) if os.path.exists(packed) and not os.path.exists(f"{d}/run.json") else packed)
+    return out
 
 
 def variant_group(name):
@@ -321,7 +385,7 @@ PAPER_GROUPS = {
 
 def has_data(name):
     """Whether all the data a report reads are in data/."""
-    return all(os.path.isdir(g) for g in PAPER_GROUPS[name][1])
+    return all(is_complete(g) for g in PAPER_GROUPS[name][1])
 
 
 # The kinds of data checked for staleness: the tasks', and the Gymnasium envs' where the ladder's are in data/.
@@ -340,20 +404,63 @@ def get_paper_outputs():
 
 def get_rebuild_outputs(wildcards):
     """`snakemake paper`'s targets; without the default report's data it would train: it stops instead."""
-    missing = [g for g in PAPER_GROUPS["main"][1] if not os.path.isdir(g)]
+    missing = {g: missing_items(g) for g in PAPER_GROUPS["main"][1]}
+    missing = [f"{g} ({len(m)} of its {len(data_items(g))} runs and files)" for g, m in missing.items() if m]
     if missing:
         raise WorkflowError(f"snakemake paper rebuilds from {DATA}/, which lacks {', '.join(missing)}: "
-                            "`snakemake -j2` trains the runs and packs them there")
+                            "`snakemake -j2 fill_data` trains only what is missing and packs it there")
     return get_paper_outputs()
 
 
 def get_data_groups():
-    """The data groups the default pipeline writes, and any other present in data/."""
+    """The data groups the default pipeline writes, and any other present in data/ (whole or in part)."""
     groups = set(PAPER_GROUPS["main"][1])
     for name, (_, gs) in PAPER_GROUPS.items():
         groups |= {g for g in gs if os.path.isdir(g)}
     return sorted(groups)
 
 
+def get_all_data_groups():
+    """Every data group of every report (the fill_data target)."""
+    return sorted({g for _, gs in PAPER_GROUPS.values() for g in gs})
+
+
 def get_example_recordings():
     return [f"{DATA}/recordings/{t}-{EXAMPLES['method']}-seed{EXAMPLES['seed']}.rrd" for t in TASKS]
+
+
+# The configuration files the training jobs read are functions of config.yaml (and, for a ladder
+# rung's selected cell, of the packed tuning records): they are written here, when the Snakefile is
+# read, wherever they do not hold their bytes already (an unchanged file keeps its mtime). A fresh
+# clone thus has them before any job runs, and no job that remakes one is planned: such a job would
+# make every run that reads the file due again, those already packed in data/ with them (Snakemake
+# plans the dependants of a job that runs, even those whose results are missing because data/ holds
+# them). Their rules (task_config, ...) stay, and remake a file that a job's run deletes.
+def write_derived_configs():
+    for t in TASKS:
+        gconf.write_yaml_if_changed(gconf.task_config(config, t), f"{RESULTS}/{t}/config.yaml")
+    for name, v in VARIANTS.items():
+        gconf.write_yaml_if_changed(gconf.variant_task_config(config, name), f"{SENS}/{name}/{v['task']}/config.yaml")
+    for r in PC_READINGS:
+        gconf.write_yaml_if_changed(pc_spec.run_config(config, r), f"{PC}/{r}/config.yaml")
+    cells = {}  # (a cell's configuration is the same on every rung)
+    for rung in LADDER_RUNGS:
+        gconf.write_yaml_if_changed(gconf.ladder_rung_config(config, rung), f"{LADDER}/{rung}/config.yaml")
+        for m in get_ladder_methods(rung):
+            if m not in cells:
+                cells[m] = {c["name"]: gconf.ladder_cell_config(config, m, c["name"]) for c in gconf.ladder_cells(config, m)}
+            for name, section in cells[m].items():
+                gconf.write_yaml_if_changed(section, f"{LADDER}/{rung}/tuning/{m}/{name}/config.yaml")
+            packed = [data_of(d) for d in get_tuning_run_dirs(rung, m)]
+            if all(os.path.exists(f"{d}/run.json") for d in packed):
+                from gsbfn.pipeline.ladder.tuning import select
+
+                chosen, table = select(packed)
+                gconf.write_yaml_if_changed(chosen, f"{LADDER}/{rung}/{m}/config.yaml")
+                out = Path(f"{LADDER}/{rung}/{m}/tuning.json")
+                text = json.dumps(table, indent=1, sort_keys=True) + "\n"
+                if not out.exists() or out.read_text() != text:
+                    out.write_text(text)
+
+
+write_derived_configs()

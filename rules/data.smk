@@ -1,5 +1,5 @@
-# Results as data (src/gsbfn/pipeline/data.py, docs/data.md). Each group of finished runs is packed
-# into data/ (committed): the aggregates, and through them every figure and report, read data/,
+# Results as data (src/gsbfn/pipeline/data.py, docs/data.md). Each finished run is packed into
+# data/ (committed): the aggregates, and through them every figure and report, read data/,
 # never results/, so that `snakemake -j2 paper` rebuilds them all from a fresh clone without
 # training. The fingerprints in data/fingerprints/ are those of the code that made the data; the
 # current code's are computed anew, and every report opens with a notice where one moved.
@@ -11,98 +11,65 @@ wildcard_constraints:
     kinds=r"none|[a-z]+(\+[a-z]+)*",
 
 
-rule pack_task:
-    # A task's main runs (the maze's with their networks, the humanoid's with their drawable
-    # motions and the main reading's behaviours).
+rule pack_run:
+    # One finished run into its twin folder under data/: the unit that is committed, so that a group
+    # fills up run by run across sittings and `snakemake fill_data` trains only the runs data/ lacks.
     input:
-        runs=lambda w: [f"{d}/run.json" for d in get_pack_runs(w.task)],
-        json=lambda w: get_pack_json(w.task),
+        f"{RESULTS}/{{run}}/run.json",
     output:
-        directory(f"{DATA}/{{task}}"),
+        directory(f"{DATA}/{{run}}"),
+    wildcard_constraints:
+        run=r"(maze|humanoid|sensitivity|positive_control|ladder)/.+/seed\d+",
     params:
-        group=lambda w: f"{RESULTS}/{w.task}",
-        runs=lambda w: get_pack_runs(w.task),
-        json=lambda w: " ".join(get_pack_json(w.task)),
-        keep=lambda w: {"maze": "--network", "humanoid": "--motions"}[w.task],
+        results=lambda w, input: prefix_of(input[0], f"{w.run}/run.json"),
+        data=lambda w, output: prefix_of(output[0], w.run),
+        args=lambda w: pack_args(w.run),
     log:
-        f"{RESULTS}/logs/data/pack_{{task}}.log",
+        f"{RESULTS}/logs/data/pack/{{run}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} {params.keep}"
-        " --files {params.json} > {log} 2>&1"
+        "gsbfn pack --group {params.results} --out {params.data} {params.args} > {log} 2>&1"
 
 
-rule pack_variant:
+rule pack_file:
+    # A small result beside the runs: a task's config.yaml (what the figures and reports read of it),
+    # a reading's behaviours.json, a rung's random.json and each method's tuning.json.
     input:
-        runs=lambda w: [f"{d}/run.json" for d in get_variant_run_dirs(w.variant)],
-        json=lambda w: get_variant_json(w.variant),
+        f"{RESULTS}/{{path}}",
     output:
-        directory(f"{DATA}/sensitivity/{{variant}}/{{task}}"),
+        f"{DATA}/{{path}}",
+    wildcard_constraints:
+        path=r"(maze/config\.yaml|humanoid/config\.yaml|(sensitivity/.+/)?humanoid/behaviours\.json"
+        r"|ladder/[^/]+/random\.json|ladder/[^/]+/[a-z]+/tuning\.json)",
     params:
-        group=lambda w: f"{SENS}/{w.variant}/{w.task}",
-        runs=lambda w: get_variant_run_dirs(w.variant),
-        json=lambda w: " ".join(get_variant_json(w.variant)),
+        results=lambda w, input: prefix_of(input[0], w.path),
+        data=lambda w, output: prefix_of(output[0], w.path),
     log:
-        f"{RESULTS}/logs/data/pack_{{variant}}_{{task}}.log",
+        f"{RESULTS}/logs/data/pack/{{path}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} --files {params.json} > {log} 2>&1"
-
-
-rule pack_positive_control:
-    input:
-        runs=lambda w: [f"{PC}/{w.reading}/seed{s}/run.json" for s in PC_SEEDS],
-    output:
-        directory(f"{DATA}/positive_control/{{reading}}"),
-    params:
-        group=lambda w: f"{PC}/{w.reading}",
-        runs=lambda w: [f"{PC}/{w.reading}/seed{s}" for s in PC_SEEDS],
-    log:
-        f"{RESULTS}/logs/data/pack_positive_control_{{reading}}.log",
-    conda:
-        "../envs/gsbfn.yaml"
-    shell:
-        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} > {log} 2>&1"
-
-
-rule pack_rung:
-    # A ladder rung: its evaluation and PPO runs whole, its tuning runs' records, the random policy
-    # and each method's tuning table.
-    input:
-        runs=lambda w: [f"{d}/run.json" for d in get_rung_pack_runs(w.rung)],
-        tuning=lambda w: [f"{d}/run.json" for m in get_ladder_methods(w.rung) for d in get_tuning_run_dirs(w.rung, m)],
-        json=lambda w: get_rung_json(w.rung),
-    output:
-        directory(f"{DATA}/ladder/{{rung}}"),
-    params:
-        group=lambda w: f"{LADDER}/{w.rung}",
-        runs=lambda w: get_rung_pack_runs(w.rung),
-        tuning=lambda w: [d for m in get_ladder_methods(w.rung) for d in get_tuning_run_dirs(w.rung, m)],
-        json=lambda w: " ".join(get_rung_json(w.rung)),
-    log:
-        f"{RESULTS}/logs/data/pack_ladder_{{rung}}.log",
-    conda:
-        "../envs/gsbfn.yaml"
-    shell:
-        "gsbfn pack --group {params.group} --out {output} --runs {params.runs} --runs-without-trials {params.tuning}"
-        " --files {params.json} > {log} 2>&1"
+        "gsbfn pack --group {params.results} --out {params.data} --files {input} > {log} 2>&1"
 
 
 rule data_fingerprint:
     # The fingerprints of the code that made a kind's data: computed again only when its runs are
-    # (their run.json are the inputs), so that a later change of the code leaves them as they were.
+    # packed again (they are the inputs), so that a later change of the code leaves them as they
+    # were. Runs packed in several sittings may come from several revisions: each must give the
+    # current code's fingerprints (else the rule fails, naming the runs to train again).
     input:
-        lambda w: get_fingerprinted_runs(w.kind),
+        lambda w: get_fingerprint_inputs(w.kind),
     output:
         f"{DATA}/fingerprints/{{kind}}.json",
+    params:
+        runs=lambda w: [data_of(d) for d in get_fingerprinted_runs(w.kind)],
     log:
         f"{RESULTS}/logs/data/fingerprint_{{kind}}.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn data fingerprint --kind {wildcards.kind} --out {output} > {log} 2>&1"
+        "gsbfn data fingerprint --kind {wildcards.kind} --out {output} --runs {params.runs} > {log} 2>&1"
 
 
 rule fingerprint_now:
@@ -138,7 +105,7 @@ rule data_notice:
 
 rule data_manifest:
     input:
-        get_data_groups(),
+        [p for g in get_data_groups() for p in data_items(g)],
         [f"{DATA}/fingerprints/{k}.json" for k in FINGERPRINT_KINDS],
         get_example_recordings(),
     output:
@@ -169,11 +136,12 @@ rule example_humanoid_recording:
     # The first examples.humanoid_trials trials of a main humanoid run (the same trials: the run is
     # deterministic), whose recording stays small.
     input:
-        config=f"{RESULTS}/humanoid/config.yaml",
+        config=ancient(f"{RESULTS}/humanoid/config.yaml"),  # (see config_sha256)
     output:
         f"{DATA}/recordings/humanoid-{{method}}-seed{{seed}}.rrd",
     params:
         trials=EXAMPLES["humanoid_trials"],
+        config_sha256=config_sha256(gconf.task_config(config, "humanoid")) if "humanoid" in TASKS else "",
         run=lambda w: f"{RESULTS}/examples/humanoid/{w.method}/seed{w.seed}",
     log:
         f"{RESULTS}/logs/data/example_humanoid_{{method}}_seed{{seed}}.log",
@@ -184,6 +152,14 @@ rule example_humanoid_recording:
     shell:
         "gsbfn train --task humanoid --method {wildcards.method} --seed {wildcards.seed} --trials {params.trials}"
         " --config {input.config} --quiet --out {params.run} > {log} 2>&1 && cp {params.run}/recording.rrd {output}"
+
+
+rule fill_data:
+    # Every data group of every report made complete: only the runs data/ lacks are trained (those
+    # it holds have no results/ behind them, and a missing input of an existing output is not remade),
+    # then packed. A long protocol is thus carried across sittings by committing data/ as it fills.
+    input:
+        [p for g in get_all_data_groups() for p in data_items(g)],
 
 
 rule paper:

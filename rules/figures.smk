@@ -1,7 +1,8 @@
 rule maze_figure:
     # Figs. 3-7: one job per figure, drawn from the maze aggregates.
     input:
-        data=f"{DATA}/maze",  # (its config.yaml)
+        config=f"{DATA}/maze/config.yaml",
+        data=data_items(f"{DATA}/maze"),
         summary=f"{RESULTS}/maze/summary.json",
         curves=f"{RESULTS}/maze/curves.npz",
     output:
@@ -13,14 +14,15 @@ rule maze_figure:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn figure {wildcards.name} --config {input.data}/config.yaml --summary {input.summary}"
+        "gsbfn figure {wildcards.name} --config {input.config} --summary {input.summary}"
         " --curves {input.curves} --out {output} > {log} 2>&1"
 
 
 rule humanoid_figure:
     # Figs. 8-11, drawn from the humanoid aggregates and the runs' recorded motions.
     input:
-        data=f"{DATA}/humanoid",  # (its config.yaml; the runs' motions, through summary.json's run folders)
+        config=f"{DATA}/humanoid/config.yaml",
+        data=data_items(f"{DATA}/humanoid"),  # (the runs' motions, through summary.json's run folders)
         summary=f"{RESULTS}/humanoid/summary.json",
         curves=f"{RESULTS}/humanoid/curves.npz",
     output:
@@ -32,5 +34,5 @@ rule humanoid_figure:
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn figure {wildcards.name} --config {input.data}/config.yaml --summary {input.summary}"
+        "gsbfn figure {wildcards.name} --config {input.config} --summary {input.summary}"
         " --curves {input.curves} --out {output} > {log} 2>&1"

@@ -8,9 +8,11 @@
 
 rule behaviours:
     input:
-        config=f"{SENS}/{{variant}}/humanoid/config.yaml",
+        config=ancient(f"{SENS}/{{variant}}/humanoid/config.yaml"),  # (see config_sha256)
     output:
         f"{SENS}/{{variant}}/humanoid/behaviours.json",
+    params:
+        config_sha256=lambda w: config_sha256(gconf.variant_task_config(config, w.variant)),
     log:
         f"{RESULTS}/logs/humanoid_map/behaviours_{{variant}}.log",
     benchmark:
@@ -23,9 +25,11 @@ rule behaviours:
 
 use rule behaviours as behaviours_main with:
     input:
-        config=f"{RESULTS}/humanoid/config.yaml",
+        config=ancient(f"{RESULTS}/humanoid/config.yaml"),
     output:
         f"{RESULTS}/humanoid/behaviours.json",
+    params:
+        config_sha256=config_sha256(gconf.task_config(config, "humanoid")) if "humanoid" in TASKS else "",
     log:
         f"{RESULTS}/logs/humanoid_map/behaviours_main.log",
     benchmark:
@@ -35,7 +39,7 @@ use rule behaviours as behaviours_main with:
 rule units:
     # Where the actor's units lie and which trials allocated them (a map cell's runs, or a protocol reading's).
     input:
-        data=lambda w: variant_group(w.which),
+        data=lambda w: data_items(variant_group(w.which)),
     output:
         f"{RESULTS}/humanoid_map/units_{{which}}.json",
     wildcard_constraints:
@@ -52,9 +56,9 @@ rule units:
 
 rule humanoid_map_table:
     input:
-        main=f"{DATA}/humanoid",  # (its behaviours.json)
+        main=f"{DATA}/humanoid/behaviours.json",
         summaries=[variant_summary(n) for n in HMAP],
-        data=[variant_group(n) for n in HMAP],  # (their behaviours.json)
+        data=[p for n in HMAP for p in data_items(variant_group(n))],  # (their behaviours.json)
         units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP],
         notice=notice_for("humanoid"),
     output:
@@ -78,7 +82,7 @@ rule humanoid_map:
 rule humanoid_protocol_table:
     input:
         summaries=[variant_summary(n) for n in HPROT],
-        data=[variant_group(protocol_cell(n)) for n in HPROT],  # (the map cells' behaviours.json)
+        data=[p for n in HPROT for p in data_items(variant_group(protocol_cell(n)))],  # (the map cells' behaviours.json)
         units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT],
         notice=notice_for("humanoid"),
     output:

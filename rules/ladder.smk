@@ -28,12 +28,13 @@ rule ladder_cell_config:
 
 rule ladder_tune:
     input:
-        config=f"{LADDER}/{{rung}}/tuning/{{method}}/{{cell}}/config.yaml",
+        config=ancient(f"{LADDER}/{{rung}}/tuning/{{method}}/{{cell}}/config.yaml"),  # (see config_sha256)
     output:
         trials=f"{LADDER}/{{rung}}/tuning/{{method}}/{{cell}}/seed{{seed}}/trials.csv",
         run=f"{LADDER}/{{rung}}/tuning/{{method}}/{{cell}}/seed{{seed}}/run.json",
     params:
         steps=lambda w: get_rung(w.rung)["tuning_budget"],
+        config_sha256=lambda w: config_sha256(gconf.ladder_cell_config(config, w.method, w.cell)),
     resources:
         runtime=lambda w: get_ladder_runtime(w.rung, "tuning_budget"),
         mem_mb=1000,
@@ -50,14 +51,15 @@ rule ladder_tune:
 
 
 rule ladder_select:
-    # Each method's cell with the best mean final return over the tuning seeds.
+    # Each method's cell with the best mean final return over the tuning seeds, read from their
+    # packed records in data/ (a later sitting trains the evaluation runs without the tuning's results/).
     input:
-        runs=lambda w: [f"{d}/run.json" for d in get_tuning_run_dirs(w.rung, w.method)],
+        runs=lambda w: [data_of(d) for d in get_tuning_run_dirs(w.rung, w.method)],
     output:
         config=f"{LADDER}/{{rung}}/{{method}}/config.yaml",
         table=f"{LADDER}/{{rung}}/{{method}}/tuning.json",
     params:
-        runs=lambda w: get_tuning_run_dirs(w.rung, w.method),
+        runs=lambda w: [data_of(d) for d in get_tuning_run_dirs(w.rung, w.method)],
     log:
         f"{RESULTS}/logs/ladder/select_{{rung}}_{{method}}.log",
     conda:
@@ -68,8 +70,11 @@ rule ladder_select:
 
 
 rule ladder_train:
+    # The selected cell's configuration: ancient() as the others (config_sha256), without a hash
+    # param, since the cell is known only once the tuning runs are; the ladder's aggregate checks
+    # that every evaluation run ran the cell its rung's packed tuning records select.
     input:
-        config=f"{LADDER}/{{rung}}/{{method}}/config.yaml",
+        config=ancient(f"{LADDER}/{{rung}}/{{method}}/config.yaml"),
     output:
         trials=f"{LADDER}/{{rung}}/{{method}}/seed{{seed}}/trials.csv",
         network=f"{LADDER}/{{rung}}/{{method}}/seed{{seed}}/network.npz",
@@ -96,7 +101,9 @@ rule ladder_train:
 rule ladder_random:
     # The random policy's returns on the evaluation's episodes: what "learns" is measured against.
     input:
-        config=f"{LADDER}/{{rung}}/config.yaml",
+        config=ancient(f"{LADDER}/{{rung}}/config.yaml"),
+    params:
+        config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
     output:
         f"{LADDER}/{{rung}}/random.json",
     log:
@@ -121,7 +128,10 @@ rule ladder_rung_config:
 
 rule ladder_ppo:
     input:
-        config=f"{LADDER}/{{rung}}/config.yaml",
+        config=ancient(f"{LADDER}/{{rung}}/config.yaml"),  # (see config_sha256)
+    params:
+        config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
+    params:
     output:
         episodes=f"{LADDER}/{{rung}}/ppo/seed{{seed}}/episodes.csv",
         evaluation=f"{LADDER}/{{rung}}/ppo/seed{{seed}}/evaluation.json",
@@ -170,12 +180,12 @@ rule ladder_aggregate:
     # From the packed rungs in data/ladder (rules/data.smk).
     input:
         config=f"{LADDER}/config.yaml",
-        data=[f"{DATA}/ladder/{r}" for r in LADDER_RUNGS],
+        data=[p for r in LADDER_RUNGS for p in data_items(f"{DATA}/ladder/{r}")],
     output:
         summary=f"{LADDER}/summary.json",
         curves=f"{LADDER}/curves.npz",
     params:
-        root=lambda w, input: os.path.dirname(input.data[0]),
+        root=lambda w, input: str(Path(input.data[0]).parents[2]),  # (data/ladder/{rung}/{method}/seed{N})
     log:
         f"{RESULTS}/logs/ladder/aggregate.log",
     benchmark:

@@ -25,7 +25,7 @@ rule positive_control_config:
 
 rule positive_control_train:
     input:
-        config=f"{PC}/{{reading}}/config.yaml",
+        config=ancient(f"{PC}/{{reading}}/config.yaml"),  # (see config_sha256)
     output:
         episodes=f"{PC}/{{reading}}/seed{{seed}}/episodes.csv",
         evaluation=f"{PC}/{{reading}}/seed{{seed}}/evaluation.json",
@@ -33,6 +33,8 @@ rule positive_control_train:
         model=f"{PC}/{{reading}}/seed{{seed}}/model.zip",
         vecnormalize=f"{PC}/{{reading}}/seed{{seed}}/vecnormalize.pkl",
         run=f"{PC}/{{reading}}/seed{{seed}}/run.json",
+    params:
+        config_sha256=lambda w: config_sha256(pc_spec.run_config(config, w.reading)),
     threads: 1
     resources:
         runtime=get_pc_runtime,
@@ -50,7 +52,7 @@ rule positive_control_train:
 
 rule positive_control_aggregate:
     input:
-        data=[f"{DATA}/positive_control/{r}" for r in PC_READINGS],
+        data=[p for r in PC_READINGS for p in data_items(f"{DATA}/positive_control/{r}")],
     output:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
@@ -67,7 +69,7 @@ rule positive_control_aggregate:
         " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
 
 
-PC_SHOWS_GSBFN = os.path.isdir(f"{DATA}/humanoid")
+PC_SHOWS_GSBFN = is_complete(f"{DATA}/humanoid")
 
 
 rule positive_control_report:

@@ -1,6 +1,6 @@
 rule report:
     input:
-        data=[f"{DATA}/{t}" for t in TASKS],  # (their config.yaml)
+        data=[p for t in TASKS for p in data_items(f"{DATA}/{t}")],  # (their config.yaml)
         config=f"{RESULTS}/report_config.yaml",
         summaries=[f"{RESULTS}/{t}/summary.json" for t in TASKS],
         figures=get_figures(),
@@ -10,7 +10,7 @@ rule report:
         variants=[variant_summary(n) for n in REPORT_VARIANTS],
         # What the main reading makes optimal (the returns of sitting, falling and standing up: its
         # behaviours.json in data/humanoid).
-        behaviours=[f"{DATA}/humanoid"] if "humanoid" in TASKS else [],
+        behaviours=[f"{DATA}/humanoid/behaviours.json"] if "humanoid" in TASKS else [],
         # The ladder's answer to "is the learner sound?", where its data are in data/.
         ladder=[f"{LADDER}/summary.json"] if has_data("ladder") else [],
         notice=notice_for(*TASKS, *(["gym"] if has_data("ladder") else [])),

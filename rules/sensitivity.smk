@@ -17,7 +17,9 @@ rule variant_config:
 
 use rule train as train_variant with:
     input:
-        config=f"{SENS}/{{variant}}/{{task}}/config.yaml",
+        config=ancient(f"{SENS}/{{variant}}/{{task}}/config.yaml"),
+    params:
+        config_sha256=lambda w: config_sha256(gconf.variant_task_config(config, w.variant)),
     output:
         trials=f"{SENS}/{{variant}}/{{task}}/{{method}}/seed{{seed}}/trials.csv",
         network=f"{SENS}/{{variant}}/{{task}}/{{method}}/seed{{seed}}/network.npz",
@@ -32,7 +34,7 @@ use rule train as train_variant with:
 
 use rule aggregate as aggregate_variant with:
     input:
-        data=f"{DATA}/sensitivity/{{variant}}/{{task}}",
+        data=lambda w: data_items(f"{DATA}/sensitivity/{w.variant}/{w.task}"),
     output:
         summary=f"{SENS}/{{variant}}/{{task}}/summary.json",
         curves=f"{SENS}/{{variant}}/{{task}}/curves.npz",

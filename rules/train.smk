@@ -17,13 +17,15 @@ rule task_config:
 
 rule train:
     input:
-        config=f"{RESULTS}/{{task}}/config.yaml",
+        config=ancient(f"{RESULTS}/{{task}}/config.yaml"),  # (see config_sha256)
     output:
         trials=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/trials.csv",
         network=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/network.npz",
         motions=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/motions.npz",
         recording=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/recording.rrd",
         run=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/run.json",
+    params:
+        config_sha256=lambda w: config_sha256(gconf.task_config(config, w.task)),
     resources:
         runtime=get_train_runtime,
         mem_mb=1000,  # measured peak RSS of a training job: at most about 415 MB (3000 humanoid trials)

@@ -74,3 +74,25 @@ def test_the_example_recordings_replay(root):
         assert stats.returncode == 0, stats.stderr[-2000:]
         for entity in ("/counts/actor", "/counts/critic", "/events"):
             assert f"{entity}:" in stats.stdout, (name, entity)
+
+
+def _planned_jobs(log: str) -> dict[str, int]:
+    """Snakemake's job stats (the rule and its count) from a dry run's output."""
+    stats = log[log.index("Job stats"):]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)$", stats, flags=re.M) if m[1] != "total"}
+
+
+def test_a_data_group_fills_run_by_run_and_only_the_missing_runs_train(root, tmp_path):
+    # Two of the maze's packed main runs taken away: the maze's aggregate (it reads data/) plans those
+    # two runs' training and packing and nothing else; the others, in data/ without results/, stay.
+    files = [f for f in _tracked(root) if not f.startswith(("data/maze/a/seed3/", "data/maze/ae/seed7/"))]
+    assert len(files) < len(_tracked(root)), "data/maze lacks the runs this test takes away"
+    copy = tmp_path / "clone"
+    _copy(root, files, copy)
+    proc = snakemake(copy, copy, "-n", "results/maze/summary.json", timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    jobs = _planned_jobs(proc.stdout + proc.stderr)
+    # (the task's config.yaml, written when the Snakefile is read, is packed again: the same bytes)
+    assert jobs == {"pack_file": 1, "train": 2, "pack_run": 2, "aggregate": 1}, jobs
+    log = proc.stdout + proc.stderr
+    assert "results/maze/a/seed3/run.json" in log and "results/maze/ae/seed7/run.json" in log

@@ -97,3 +97,26 @@ def test_the_notice_names_the_data_s_revision_and_what_moved(tmp_path):
                          "humanoid": fp("humanoid-now2", "new", {"z": "3"})})
     assert text.startswith("> **Stale results.**") and "maze (data made at `abcdef123456`): `y`" in text
     assert "humanoid" not in text and "new" not in text  # never the current revision
+
+
+def test_runs_packed_at_another_revision_must_give_the_current_code_s_fingerprints(root, tmp_path):
+    # The committed maze runs were made at an earlier revision: its code is checked out (git archive)
+    # and fingerprinted; it gives the current code's fingerprints exactly when the learner and the
+    # maze are unchanged since, and any other fingerprint makes the check name those runs.
+    from gsbfn.pipeline.data import check_revisions
+    from gsbfn.run.fingerprint import fingerprint
+
+    runs = [root / "data" / "maze" / m / "seed1" for m in ("a", "ae")]
+    made_at = {json.loads((d / "run.json").read_text())["code_revision"] for d in runs}
+    assert len(made_at) == 1 and not next(iter(made_at)).endswith("+uncommitted")
+    now = fingerprint("maze")
+    committed = json.loads((root / "data" / "fingerprints" / "maze.json").read_text())["fingerprints"]
+    wrong = check_revisions("maze", runs, "the current revision", now)
+    assert (wrong == []) == (now == committed), wrong
+    moved = {**now, "maze/a/seed1/40": "0" * 64}
+    wrong = check_revisions("maze", runs, "the current revision", moved)
+    assert len(wrong) == 1 and "2 runs (" in wrong[0] and "maze/a/seed1/40" in wrong[0] and "train them again" in wrong[0]
+    assert check_revisions("maze", runs, next(iter(made_at)), moved) == []  # (made by the current revision)
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "run.json").write_text(json.dumps({"code_revision": "abc+uncommitted"}))
+    assert "cannot be checked out" in check_revisions("maze", [tmp_path / "run"], "x", now)[0]

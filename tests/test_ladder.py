@@ -14,7 +14,7 @@ from conftest import subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.stats import difference_interval
 from gsbfn.pipeline.ladder.report import learns, reference
-from gsbfn.pipeline.ladder.summary import binned, first_reaching, seconds_at
+from gsbfn.pipeline.ladder.summary import _check_selected, binned, first_reaching, seconds_at
 from gsbfn.pipeline.ladder.tuning import select
 
 
@@ -47,6 +47,21 @@ def test_select_takes_the_cell_with_the_best_mean_over_the_tuning_seeds(tmp_path
         run = json.loads((other / "run.json").read_text())
         (other / "run.json").write_text(json.dumps({**run, "method": "ae"}))
         select(dirs + [other])
+
+
+def test_an_evaluation_run_of_another_cell_than_the_selected_one_is_refused(tmp_path):
+    # A fresh clone trains a rung's missing evaluation runs with the cell its packed tuning records
+    # select, and keeps those in data/: the aggregate refuses any that ran another cell.
+    base = C.resolve({})
+    cells = C.ladder_cells(base, "a")[:2]
+    dirs = [_tuning_run(tmp_path / c["name"] / "seed1001", C.resolve(C.ladder_cell_config(base, "a", c["name"])),
+                        1001, f) for c, f in zip(cells, (-100, -300))]
+    _, table = select(dirs)
+    ran = [{"seed": s, "config": C.resolve(C.ladder_cell_config(base, "a", cells[0]["name"]))} for s in (1, 2)]
+    _check_selected(table, ran, tmp_path)
+    ran[1]["config"] = C.resolve(C.ladder_cell_config(base, "a", cells[1]["name"]))
+    with pytest.raises(ValueError, match=f"seed2: trained with .* but the tuning selects {cells[0]['name']}"):
+        _check_selected(table, ran, tmp_path)
 
 
 def test_cells_a_method_cannot_tell_apart_are_one_run_and_a_grid_is_a_list_of_axes():

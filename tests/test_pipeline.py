@@ -13,6 +13,12 @@ FIGS = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a
         "fig8_standup", "fig9_model", "fig10_stages", "fig11_bases")
 
 
+def _runs_in(folder):
+    """The finished runs under a folder (a variant's holds its config.yaml, written when the
+    Snakefile is read, whether or not it is trained)."""
+    return list(folder.rglob("run.json"))
+
+
 def test_small_pipeline_produces_every_figure_and_the_report(small_run):
     for name in FIGS:
         png = small_run / "figures-small" / f"{name}.png"
@@ -59,7 +65,7 @@ def test_small_pipeline_reports_the_grid_baseline_and_the_measured_ledger(small_
     assert m_row.endswith("`pitch-m-small`: see [sensitivity.md](sensitivity.md) (`snakemake -j2 sensitivity`) |")
     order = next(line for line in report.splitlines() if line.startswith("| Order within a step |"))
     assert order.endswith("| not measured |")
-    assert not (small_run / "results-small" / "sensitivity" / "pitch-m-small").exists()
+    assert not _runs_in(small_run / "results-small" / "sensitivity" / "pitch-m-small")
 
 
 def test_rerun_is_a_no_op_and_figures_are_byte_stable(root, small_run):
@@ -295,7 +301,7 @@ def test_humanoid_map_target_on_the_small_config(root, small_run):
     assert sorted(p.name for p in cell.glob("a/seed*")) == ["seed1"] and not (cell / "ae").exists()
     run = json.loads((cell / "a" / "seed1" / "run.json").read_text())
     assert run["trials"] == 2 and run["config"]["humanoid"]["env"]["reward_scale"] == "rate"
-    assert not (res / "sensitivity" / "hprot-rate-gamma-s").exists()
+    assert not _runs_in(res / "sensitivity" / "hprot-rate-gamma-s")
     beh = json.loads((cell / "behaviours.json").read_text())
     main = json.loads((res / "humanoid" / "behaviours.json").read_text())
     assert beh["best_discounted"] == "stand" and beh["gamma_per_step"] == pytest.approx(0.9 ** 0.01)

@@ -161,6 +161,8 @@ def _add_data(sub):
     fp = dts.add_parser("fingerprint", help="the current code's fingerprint of one kind of task")
     fp.add_argument("--kind", required=True, choices=("maze", "humanoid", "gym"))
     fp.add_argument("--out", required=True, type=Path)
+    fp.add_argument("--runs", nargs="*", type=Path, default=[],
+                    help="packed runs the fingerprint stands for: each other revision that made some must give the same")
     nt = dts.add_parser("notice", help="the stale-results notice (empty when no fingerprint moved)")
     # none while data/ holds no fingerprint yet: nothing is stale, the notice is empty
     nt.add_argument("--data-fingerprints", required=True, nargs="*", type=Path)
@@ -307,8 +309,11 @@ def _data(args) -> int:
         from .core.provenance import git_revision
         from .run.fingerprint import fingerprint
 
-        atomic_write_json(args.out, {"kind": args.kind, "code_revision": git_revision(),
-                                     "fingerprints": fingerprint(args.kind)})
+        fps, current = fingerprint(args.kind), git_revision()
+        wrong = D.check_revisions(args.kind, args.runs, current, fps)
+        if wrong:
+            raise UsageError(f"--runs: the {args.kind} data mix code revisions: " + "; ".join(wrong))
+        atomic_write_json(args.out, {"kind": args.kind, "code_revision": current, "fingerprints": fps})
         return 0
     if args.data_command == "notice":
         kind = lambda p: D.read_fingerprints(p)["kind"]  # noqa: E731

@@ -245,6 +245,16 @@ def _check_semantics(cfg: dict):
 
 
 def _check_ladder(lad: dict):
+    # (every variant's resolve() checks the same default ladder section: once is enough)
+    _check_ladder_text(canonical(lad))
+
+
+@functools.lru_cache(maxsize=8)
+def _check_ladder_text(text: str):
+    _check_ladder_section(json.loads(text))
+
+
+def _check_ladder_section(lad: dict):
     """The ladder's checks a JSON schema cannot express: M comes from the rule, the tuning grid names
     keys of ladder.learner with valid values, each rung is a registered Gymnasium id, once."""
     if "shape" in lad["learner"]["network"]:
@@ -531,9 +541,22 @@ def variant_task_config(cfg: dict, name: str) -> dict:
         raise ConfigError(f"sensitivity variant {name!r}: {exc}") from None
 
 
+def yaml_text(data: dict) -> str:
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+
+
 def write_yaml(data: dict, path: str | Path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+    tmp.write_text(yaml_text(data))
     tmp.replace(path)
+
+
+def write_yaml_if_changed(data: dict, path: str | Path) -> bool:
+    """write_yaml unless the file holds these bytes already (its mtime kept); whether it wrote."""
+    path = Path(path)
+    if path.exists() and path.read_text() == yaml_text(data):
+        return False
+    write_yaml(data, path)
+    return True

@@ -18,10 +18,15 @@ packing the same run again gives the same bytes.
 from __future__ import annotations
 
 import csv
+import functools
 import gzip
 import hashlib
 import io
 import json
+import os
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -208,6 +213,56 @@ def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_tri
 # ---------------------------------------------------------------------- fingerprints
 def read_fingerprints(path: Path) -> dict:
     return json.loads(Path(path).read_text())
+
+
+@functools.lru_cache(maxsize=None)
+def fingerprint_at(revision: str, kind: str) -> dict[str, str]:
+    """The fingerprints of a kind at another revision of this repository: its sources (git archive)
+    run in a scratch folder by this interpreter."""
+    top = subprocess.run(["git", "-C", str(Path(__file__).parent), "rev-parse", "--show-toplevel"],
+                         capture_output=True, text=True)
+    if top.returncode:
+        raise ValueError(f"revision {revision}: this package is not in a git checkout to take it from")
+    with tempfile.TemporaryDirectory() as tmp:
+        archive = subprocess.run(["git", "-C", top.stdout.strip(), "archive", revision, "src"], capture_output=True)
+        if archive.returncode:
+            raise ValueError(f"revision {revision}: git archive failed ({archive.stderr.decode().strip()})")
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
+        out = Path(tmp) / "fingerprint.json"
+        env = {**os.environ, "PYTHONPATH": str(Path(tmp) / "src")}
+        proc = subprocess.run([sys.executable, "-m", "gsbfn", "data", "fingerprint", "--kind", kind, "--out", str(out)],
+                              capture_output=True, text=True, env=env, cwd=tmp)
+        if proc.returncode:
+            raise ValueError(f"revision {revision}: its fingerprint failed: {proc.stderr.strip()[-500:]}")
+        return read_fingerprints(out)["fingerprints"]
+
+
+def check_revisions(kind: str, runs: list[Path], current: str, fingerprints: dict[str, str]) -> list[str]:
+    """Runs packed across sittings may come from several revisions: each revision but the current one
+    must give the current code's fingerprints, else its runs are not what this code makes. Returns
+    what is wrong (nothing when every revision agrees)."""
+    by_rev: dict[str, list[str]] = {}
+    for d in runs:
+        rev = json.loads((Path(d) / "run.json").read_text()).get("code_revision", "unknown")
+        by_rev.setdefault(rev, []).append(str(d))
+    wrong = []
+    for rev, dirs in sorted(by_rev.items()):
+        if rev == current:
+            continue
+        named = f"{len(dirs)} runs ({dirs[0]}, ...)" if len(dirs) > 1 else dirs[0]
+        if rev == "unknown" or rev.endswith("+uncommitted"):
+            wrong.append(f"{named}: made by code of revision {rev!r}, which cannot be checked out to compare")
+            continue
+        try:
+            theirs = fingerprint_at(rev, kind)
+        except ValueError as exc:
+            wrong.append(f"{named}: {exc}")
+            continue
+        if dict(theirs) != fingerprints:
+            moved = sorted(k for k in set(theirs) | set(fingerprints) if theirs.get(k) != fingerprints.get(k))
+            wrong.append(f"{named}: made at {rev[:12]}, whose {kind} fingerprints ({', '.join(moved)}) differ from "
+                         "the current code's: train them again")
+    return wrong
 
 
 def notice(data_fps: dict[str, Path], now_fps: dict[str, Path]) -> str:

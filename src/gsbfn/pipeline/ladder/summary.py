@@ -131,6 +131,17 @@ def _ppo(root: Path, rung: dict, seeds: list[int]) -> tuple[dict, dict, list]:
     return entry, curves, runs
 
 
+def _check_selected(table: dict, runs: list[dict], where: Path):
+    """Every evaluation run ran the cell its tuning table selects (a run trained before its rung's
+    tuning runs were trained again would not: the pipeline does not retrain it by itself)."""
+    chosen = next(c for c in table["cells"] if c["cell"] == table["selected"])["values"]
+    for run in runs:
+        if C.grid_values(run["config"]) != chosen:
+            raise ValueError(f"{where}/seed{run['seed']}: trained with {C.grid_values(run['config'])}, but the tuning "
+                             f"selects {table['selected']} ({chosen}): train it again (delete its folder under "
+                             "results/ and data/)")
+
+
 def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dict:
     """summary.json: per rung (in ladder.rungs' order), the random policy, the calibration, and per
     method the per-seed numbers and the tuning table; curves.npz: `{rung}__{method}__{return|n_actor}`
@@ -153,6 +164,7 @@ def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dic
             entry, cv, runs = _gsbfn_method(root, rung, m, C.ladder_seeds(cfg, rung))
             out["methods"][m] = entry
             out["tuning"][m] = _read_json(root / rung["env"] / m / "tuning.json")
+            _check_selected(out["tuning"][m], runs, root / rung["env"] / m)
             for k, v in cv.items():
                 curves[f"{rung['env']}__{m}__{k}"] = np.array(v)
             all_runs += runs
