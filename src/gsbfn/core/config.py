@@ -9,6 +9,7 @@ import functools
 import itertools
 import json
 import math
+import os
 from importlib import resources
 from pathlib import Path
 
@@ -548,7 +549,7 @@ def yaml_text(data: dict) -> str:
 def write_yaml(data: dict, path: str | Path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")  # (two processes may write the same file)
     tmp.write_text(yaml_text(data))
     tmp.replace(path)
 
