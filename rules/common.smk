@@ -1,6 +1,5 @@
 # Shared helpers: the validated configuration, paths, and the list of final outputs.
 import hashlib
-import json
 import os
 import shlex
 import sys
@@ -453,14 +452,9 @@ def write_derived_configs():
                 gconf.write_yaml_if_changed(section, f"{LADDER}/{rung}/tuning/{m}/{name}/config.yaml")
             packed = [data_of(d) for d in get_tuning_run_dirs(rung, m)]
             if all(os.path.exists(f"{d}/run.json") for d in packed):
-                from gsbfn.pipeline.ladder.tuning import select
+                from gsbfn.pipeline.ladder.tuning import write_selection
 
-                chosen, table = select(packed)
-                gconf.write_yaml_if_changed(chosen, f"{LADDER}/{rung}/{m}/config.yaml")
-                out = Path(f"{LADDER}/{rung}/{m}/tuning.json")
-                text = json.dumps(table, indent=1, sort_keys=True) + "\n"
-                if not out.exists() or out.read_text() != text:
-                    out.write_text(text)
+                write_selection(packed, f"{LADDER}/{rung}/{m}/config.yaml", f"{LADDER}/{rung}/{m}/tuning.json")
 
 
 write_derived_configs()

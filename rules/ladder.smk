@@ -131,7 +131,6 @@ rule ladder_ppo:
         config=ancient(f"{LADDER}/{{rung}}/config.yaml"),  # (see config_sha256)
     params:
         config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
-    params:
     output:
         episodes=f"{LADDER}/{{rung}}/ppo/seed{{seed}}/episodes.csv",
         evaluation=f"{LADDER}/{{rung}}/ppo/seed{{seed}}/evaluation.json",

@@ -9,7 +9,6 @@ import functools
 import itertools
 import json
 import math
-import os
 from importlib import resources
 from pathlib import Path
 
@@ -18,6 +17,7 @@ import jsonschema
 import yaml
 
 from .errors import ConfigError
+from .files import atomic_write_bytes, write_bytes_if_changed
 
 TASKS = ("maze", "humanoid")
 METHODS = ("a", "ae", "grid")
@@ -547,17 +547,9 @@ def yaml_text(data: dict) -> str:
 
 
 def write_yaml(data: dict, path: str | Path):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")  # (two processes may write the same file)
-    tmp.write_text(yaml_text(data))
-    tmp.replace(path)
+    atomic_write_bytes(path, yaml_text(data).encode())
 
 
 def write_yaml_if_changed(data: dict, path: str | Path) -> bool:
     """write_yaml unless the file holds these bytes already (its mtime kept); whether it wrote."""
-    path = Path(path)
-    if path.exists() and path.read_text() == yaml_text(data):
-        return False
-    write_yaml(data, path)
-    return True
+    return write_bytes_if_changed(path, yaml_text(data).encode())

@@ -19,9 +19,18 @@ def atomic_write_bytes(path: str | Path, data: bytes):
     """Write to a temporary sibling, then rename over `path` (atomic on POSIX)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")  # (two processes may write the same file)
     tmp.write_bytes(data)
     os.replace(tmp, path)
+
+
+def write_bytes_if_changed(path: str | Path, data: bytes) -> bool:
+    """atomic_write_bytes unless the file holds these bytes already (its mtime kept); whether it wrote."""
+    path = Path(path)
+    if path.exists() and path.read_bytes() == data:
+        return False
+    atomic_write_bytes(path, data)
+    return True
 
 
 # Where a checkpoint's classes lived before the package was laid out in floors: a run checkpointed
@@ -50,8 +59,13 @@ def read_pickle(path: str | Path):
         return None
 
 
+def json_bytes(obj) -> bytes:
+    """JSON with sorted keys: the same object gives the same bytes."""
+    return (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode()
+
+
 def atomic_write_json(path: str | Path, obj):
-    atomic_write_bytes(path, (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode())
+    atomic_write_bytes(path, json_bytes(obj))
 
 
 def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:

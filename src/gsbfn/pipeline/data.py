@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import config as C
-from ..core.files import atomic_write_bytes, atomic_write_json, npz_bytes, read_trials_csv
+from ..core.files import atomic_write_bytes, atomic_write_json, json_bytes, npz_bytes, read_trials_csv
 
 # The columns of trials.csv the pipeline reads, per task (aggregate.py, humanoid_map.py, ladder/).
 TRIAL_COLUMNS = ("trial", "steps", "return", "success", "n_actor", "n_critic", "alloc_actor", "elim_actor",
@@ -77,10 +77,6 @@ def run_section(run: dict) -> dict:
     return {run["task"]: cfg[run["task"]]}
 
 
-def _json_bytes(obj) -> bytes:
-    return (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode()
-
-
 def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool = False) -> None:
     """A GSBFN run (any task) into out_dir: run.json, trials.csv.gz, and on request network.npz and
     motions.npz (see the module's docstring)."""
@@ -108,7 +104,7 @@ def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool 
                 "frame_stride": mot["frame_stride"], "greedy": mot["greedy"],
                 **{f"trial{t}": mot[f"trial{t}"] for t in keep}}
         atomic_write_bytes(out_dir / "motions.npz", npz_bytes(kept))
-    atomic_write_bytes(out_dir / "run.json", _json_bytes(out))
+    atomic_write_bytes(out_dir / "run.json", json_bytes(out))
 
 
 def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
@@ -123,7 +119,7 @@ def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
     for name in ("evaluation.json", "evaluation.npz"):
         if (run_dir / name).exists():
             atomic_write_bytes(out_dir / name, (run_dir / name).read_bytes())
-    atomic_write_bytes(out_dir / "run.json", _json_bytes({k: run[k] for k in PPO_KEYS if k in run}))
+    atomic_write_bytes(out_dir / "run.json", json_bytes({k: run[k] for k in PPO_KEYS if k in run}))
 
 
 def copy_file(src: Path, dst: Path) -> None:
@@ -202,7 +198,7 @@ def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_tri
         run = json.loads((Path(d) / "run.json").read_text())
         compact = {k: run[k] for k in RUN_KEYS if k in run}
         compact.update(config=run_section(run), config_sha256=config_sha256(run["config"]))
-        atomic_write_bytes(dst / "run.json", _json_bytes(compact))
+        atomic_write_bytes(dst / "run.json", json_bytes(compact))
         out.append(dst)
     for f in files:
         copy_file(f, target(f))

@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 from ...core import config as C
-from ...core.files import atomic_write_json
+from ...core.files import json_bytes, write_bytes_if_changed
 
 
 def select(run_dirs: list[Path]) -> tuple[dict, dict]:
@@ -47,7 +47,9 @@ def select(run_dirs: list[Path]) -> tuple[dict, dict]:
 
 
 def write_selection(run_dirs: list[Path], out_config: Path, out_table: Path) -> dict:
+    """The selection's two files, each written only where it does not hold its bytes already (the
+    Snakefile writes them when read, once the tuning records are all packed)."""
     chosen, table = select(run_dirs)
-    C.write_yaml(chosen, out_config)
-    atomic_write_json(out_table, table)
+    C.write_yaml_if_changed(chosen, out_config)
+    write_bytes_if_changed(out_table, json_bytes(table))
     return table
