@@ -1,8 +1,14 @@
 """The committed figures and reports are what the committed data and the current code make:
 `snakemake -j2 paper` on a copy of the repository's tracked files, with figures/ and
-paper_report/ deleted, gives them back byte for byte, without training. While data/ is still
-being regenerated (no manifest yet), the rebuild must refuse, naming what data/ lacks, and the
-README must say that data/ is incomplete: never a repository that looks complete and is not."""
+paper_report/ deleted, gives them back byte for byte, without training. data/ fills up group by
+group across sittings, so the repository is in one of three states, each checked:
+- the default report's data are incomplete: the rebuild refuses, naming what data/ lacks, and the
+  README says that data/ is being regenerated;
+- they are complete, others not (no manifest yet): every page the rebuild makes is the committed
+  one, and each committed page it cannot make yet is named in the README's Status as not rebuilt;
+- data/ is complete (its manifest.json): every committed page is rebuilt, and the data match the
+  manifest.
+Never a repository that looks complete and is not."""
 
 import json
 import re
@@ -29,35 +35,51 @@ def _copy(root, files, dest):
         shutil.copy2(root / f, dest / f)
 
 
+def _status_block(readme: str) -> str:
+    return readme[readme.index("<!-- status -->"):readme.index("<!-- /status -->")]
+
+
 def test_committed_figures_and_reports_are_rebuilt_from_committed_data(root, tmp_path):
     files = _tracked(root)
     copy = tmp_path / "clone"
     _copy(root, files, copy)
-    if "data/manifest.json" not in files:
-        proc = snakemake(copy, copy, "-j2", "paper", timeout=300)
-        assert proc.returncode != 0
-        assert "snakemake paper rebuilds from data/, which lacks" in proc.stdout + proc.stderr
-        assert "`data/` is being regenerated" in (root / "README.md").read_text()
-        print("data/ has no manifest yet: the rebuild refuses and the README says data/ is incomplete")
-        return
+    has_manifest = "data/manifest.json" in files
+    readme = (root / "README.md").read_text()
+    status = _status_block(readme)
     committed = [f for f in files if f.startswith(("figures/", "paper_report/"))]
     for f in committed:
         (copy / f).unlink()
     start = time.monotonic()
     proc = snakemake(copy, copy, "-j2", "paper", timeout=900)
     elapsed = time.monotonic() - start
-    assert proc.returncode == 0, proc.stderr[-3000:]
     log = proc.stdout + proc.stderr
+    if proc.returncode != 0 and "snakemake paper rebuilds from data/, which lacks" in log:
+        assert not has_manifest, "data/ has a manifest, yet the rebuild finds it incomplete"
+        assert "`data/` is being regenerated" in readme
+        print("the default report's data are incomplete: the rebuild refuses, the README says so")
+        return
+    assert proc.returncode == 0, log[-3000:]
     assert "Job stats" in log
     assert not re.findall(TRAINING_JOB, log, flags=re.M), "the rebuild trained"
-    differ = [f for f in committed if not (copy / f).exists() or (copy / f).read_bytes() != (root / f).read_bytes()]
+    made = sorted(p.relative_to(copy).as_posix() for d in ("figures", "paper_report")
+                  for p in (copy / d).rglob("*") if p.is_file())
+    assert not set(made) - set(committed), f"rebuilt but not committed: {sorted(set(made) - set(committed))}"
+    differ = [f for f in made if (copy / f).read_bytes() != (root / f).read_bytes()]
     assert not differ, differ
-    check = subprocess.run([sys.executable, "-m", "gsbfn", "data", "check", "--data", str(root / "data"),
-                            "--manifest", str(root / "data" / "manifest.json")],
-                           capture_output=True, text=True, env=subprocess_env())
-    assert check.returncode == 0, check.stdout + check.stderr
-    print(f"rebuilt {len(committed)} committed files from data/ in {elapsed:.0f} s "
-          f"({json.loads((root / 'data' / 'manifest.json').read_text())['bytes'] / 1e6:.1f} MB of data)")
+    not_rebuilt = [f for f in committed if f not in made]
+    if has_manifest:
+        assert not not_rebuilt, f"data/ is complete, yet these committed pages are not rebuilt: {not_rebuilt}"
+        check = subprocess.run([sys.executable, "-m", "gsbfn", "data", "check", "--data", str(root / "data"),
+                                "--manifest", str(root / "data" / "manifest.json")],
+                               capture_output=True, text=True, env=subprocess_env())
+        assert check.returncode == 0, check.stdout + check.stderr
+    else:
+        assert "`data/` is being regenerated" in readme
+        unnamed = [f for f in not_rebuilt if f"`{f}`" not in status]
+        assert not unnamed, f"committed pages not rebuilt from data/, which the README's Status does not name: {unnamed}"
+    print(f"rebuilt {len(made)} of {len(committed)} committed files from data/ in {elapsed:.0f} s"
+          + (f" ({json.loads((root / 'data' / 'manifest.json').read_text())['bytes'] / 1e6:.1f} MB of data)"
+             if has_manifest else f"; not yet rebuilt: {len(not_rebuilt)}"))
 
 
 def test_the_example_recordings_replay(root):
