@@ -47,3 +47,28 @@ def test_run_json_and_the_summary_carry_versions_and_machine(tmp_path):
 @pytest.mark.parametrize("env", [{}, {"versions": None, "machine": None}])
 def test_describe_says_when_a_run_recorded_nothing(env):
     assert P.describe(env).startswith("not recorded")
+
+
+def test_the_revision_is_marked_uncommitted_by_a_change_of_the_code_not_of_the_pipeline_s_outputs(tmp_path):
+    # A training run beside a rebuild (which rewrites figures/, paper_report/ and packs into data/)
+    # is made by the committed code; an edit of anything else is not.
+    import subprocess
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+
+    git("init", "-q")
+    for f in ("src/m.py", "config.yaml", *(f"{d}/x" for d in P.OUTPUT_DIRS)):
+        (tmp_path / f).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / f).write_text("0")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c")
+    rev = P.git_revision(tmp_path / "src")
+    assert len(rev) == 40 and not rev.endswith("+uncommitted")
+    for d in P.OUTPUT_DIRS:
+        (tmp_path / d / "x").write_text("1")
+    (tmp_path / "data" / "new").write_text("untracked")
+    assert P.git_revision(tmp_path / "src") == rev
+    (tmp_path / "config.yaml").write_text("1")
+    assert P.git_revision(tmp_path / "src") == rev + "+uncommitted"
+    assert P.git_revision(tmp_path / "figures") == rev + "+uncommitted"

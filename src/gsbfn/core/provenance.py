@@ -127,13 +127,20 @@ def describe(env: dict) -> str:
     return "; ".join(parts) or "not recorded (run.json older than that)"
 
 
-def git_revision() -> str:
-    """HEAD of the checkout holding this package, marked when tracked files differ from it."""
-    where = str(Path(__file__).parent)
+# The folders the pipeline writes into the repository (its committed outputs): a change there is a
+# result of the code, not a change of it, so it does not mark the revision of the runs made meanwhile.
+OUTPUT_DIRS = ("data", "figures", "paper_report")
+
+
+def git_revision(where: Path | str | None = None) -> str:
+    """HEAD of the checkout holding this package (or `where`), marked when tracked files other than
+    the pipeline's outputs (OUTPUT_DIRS) differ from it."""
+    where = str(where or Path(__file__).parent)
     try:
         rev = subprocess.run(["git", "-C", where, "rev-parse", "HEAD"], capture_output=True, text=True,
                              check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", where, "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(["git", "-C", where, "status", "--porcelain", "--untracked-files=no", "--",
+                                ":(top)", *[f":(top,exclude){d}" for d in OUTPUT_DIRS]],
                                capture_output=True, text=True, check=True).stdout.strip()
         return rev + ("+uncommitted" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
