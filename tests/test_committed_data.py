@@ -82,6 +82,19 @@ def test_committed_figures_and_reports_are_rebuilt_from_committed_data(root, tmp
              if has_manifest else f"; not yet rebuilt: {len(not_rebuilt)}"))
 
 
+# The budget of data/ (docs/data.md): at most 30 MB in all, the two example recordings 5 MB together.
+DATA_BUDGET_BYTES, RECORDINGS_BUDGET_BYTES = 30_000_000, 5_000_000
+
+
+def test_the_committed_data_keep_to_their_budget(root):
+    sizes = {f: (root / f).stat().st_size for f in _tracked(root) if f.startswith("data/")}
+    total = sum(sizes.values())
+    recordings = sum(b for f, b in sizes.items() if f.startswith("data/recordings/"))
+    print(f"data/: {len(sizes)} files, {total / 1e6:.1f} MB; recordings {recordings / 1e6:.1f} MB")
+    assert total <= DATA_BUDGET_BYTES, f"data/ holds {total:,} bytes, over its budget of {DATA_BUDGET_BYTES:,}"
+    assert recordings <= RECORDINGS_BUDGET_BYTES, f"the example recordings hold {recordings:,} bytes"
+
+
 def test_the_example_recordings_replay(root):
     """`rerun data/recordings/…` on a fresh clone: each example loads, and holds the allocation
     history (the units' counts and the allocation/elimination events)."""
