@@ -62,6 +62,17 @@ def test_a_packed_run_holds_what_the_pipeline_reads(results, tmp_path):
                                                                                           "stage"}
     # A tuning run: its record alone.
     assert sorted(p.name for p in (tmp_path / "ladder" / "Pendulum-v1" / "a" / "seed1").iterdir()) == ["run.json"]
+    # An evaluation run of the ladder: its episodes without their numbers (the row is the episode).
+    pack(results, tmp_path / "whole", runs[2:])
+    gym = read_trials_csv(tmp_path / "whole" / "ladder" / "Pendulum-v1" / "a" / "seed1" / "trials.csv")
+    full = read_trials_csv(runs[2] / "trials.csv")
+    assert list(gym) == ["steps", "return", "success", "n_actor", "n_critic", "alloc_actor", "elim_actor", "elim_critic"]
+    assert gym["steps"].tolist() == full["steps"].tolist() and len(full["trial"]) == 3  # (600 steps: 3 episodes)
+    # Every packed record is one line of JSON (sorted keys), the run's own record is not.
+    for d in (tmp_path / "maze" / "ae" / "seed1", tmp_path / "whole" / "ladder" / "Pendulum-v1" / "a" / "seed1"):
+        text = (d / "run.json").read_text()
+        assert text.count("\n") == 1 and text.endswith("}\n"), d
+    assert (runs[0] / "run.json").read_text().count("\n") > 10
 
 
 def test_packing_again_gives_the_same_bytes_and_the_manifest_sees_a_change(results, tmp_path):

@@ -64,6 +64,12 @@ def json_bytes(obj) -> bytes:
     return (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode()
 
 
+def compact_json_bytes(obj) -> bytes:
+    """JSON with sorted keys on one line: the committed data's form (a third smaller than
+    json_bytes', whose line per number is most of a long run's record)."""
+    return (json.dumps(obj, sort_keys=True, separators=(",", ":")) + "\n").encode()
+
+
 def atomic_write_json(path: str | Path, obj):
     atomic_write_bytes(path, json_bytes(obj))
 

@@ -6,13 +6,14 @@ A run's packed folder, under the same relative path as its results folder:
   run.json          the run's record without the whole configuration: only the section the run read
                     (its sha256 beside it), plus, for a humanoid run, where its actor's centres lie
   trials.csv.gz     one row per trial (episodes.csv.gz for PPO) with the columns the pipeline reads,
-                    integers exact and other numbers to 6 significant digits
+                    integers exact and other numbers to 6 significant digits (a Gymnasium env's
+                    without the trial's number: its row, in order)
   network.npz       the final networks, for the maze's main runs (Figs. 6 and 7 draw them)
   motions.npz       the recorded trials the figures can draw (the first success, the first of each
                     of Fig. 10's stages) and the noise-free rollout, for the humanoid's main runs
   evaluation.json, evaluation.npz   PPO's trained policy (as its run wrote them)
-Every file's bytes depend only on the run (gzip without a time stamp, JSON with sorted keys), so
-packing the same run again gives the same bytes.
+Every file's bytes depend only on the run (gzip without a time stamp, JSON with sorted keys on one
+line), so packing the same run again gives the same bytes.
 """
 
 from __future__ import annotations
@@ -32,12 +33,15 @@ from pathlib import Path
 import numpy as np
 
 from ..core import config as C
-from ..core.files import atomic_write_bytes, atomic_write_json, json_bytes, npz_bytes, read_trials_csv
+from ..core.files import atomic_write_bytes, atomic_write_json, compact_json_bytes, npz_bytes, read_trials_csv
 
 # The columns of trials.csv the pipeline reads, per task (aggregate.py, humanoid_map.py, ladder/).
 TRIAL_COLUMNS = ("trial", "steps", "return", "success", "n_actor", "n_critic", "alloc_actor", "elim_actor",
                  "elim_critic")
-TASK_TRIAL_COLUMNS = {"maze": (), "humanoid": ("final_height", "max_height", "stage"), "gym": ()}
+# A Gymnasium env's run has tens of thousands of short episodes where it fails (an episode per row,
+# in order): its episode's number, the row's, would be a third of the file.
+PACKED_TRIAL_COLUMNS = {"maze": TRIAL_COLUMNS, "humanoid": TRIAL_COLUMNS + ("final_height", "max_height", "stage"),
+                        "gym": TRIAL_COLUMNS[1:]}
 EPISODE_COLUMNS = {"humanoid": ("episode", "env_steps", "steps", "return", "success", "max_height", "stage"),
                    "gym": ("episode", "env_steps", "steps", "return")}
 RUN_KEYS = ("task", "method", "seed", "trials", "summary", "success_criterion", "versions", "code_revision",
@@ -90,8 +94,7 @@ def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool 
             c = z["actor_centres"]
         out["actor_centre_percentiles"] = np.percentile(c, [5, 50, 95], axis=0).tolist() if len(c) else []
     trials = read_trials_csv(run_dir / "trials.csv")
-    names = TRIAL_COLUMNS + TASK_TRIAL_COLUMNS[run["task"]]
-    atomic_write_bytes(out_dir / "trials.csv.gz", compact_csv(trials, names))
+    atomic_write_bytes(out_dir / "trials.csv.gz", compact_csv(trials, PACKED_TRIAL_COLUMNS[run["task"]]))
     if network:
         atomic_write_bytes(out_dir / "network.npz", (run_dir / "network.npz").read_bytes())
     if motions:
@@ -104,7 +107,7 @@ def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool 
                 "frame_stride": mot["frame_stride"], "greedy": mot["greedy"],
                 **{f"trial{t}": mot[f"trial{t}"] for t in keep}}
         atomic_write_bytes(out_dir / "motions.npz", npz_bytes(kept))
-    atomic_write_bytes(out_dir / "run.json", json_bytes(out))
+    atomic_write_bytes(out_dir / "run.json", compact_json_bytes(out))
 
 
 def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
@@ -119,14 +122,14 @@ def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
     for name in ("evaluation.json", "evaluation.npz"):
         if (run_dir / name).exists():
             atomic_write_bytes(out_dir / name, (run_dir / name).read_bytes())
-    atomic_write_bytes(out_dir / "run.json", json_bytes({k: run[k] for k in PPO_KEYS if k in run}))
+    atomic_write_bytes(out_dir / "run.json", compact_json_bytes({k: run[k] for k in PPO_KEYS if k in run}))
 
 
 def copy_file(src: Path, dst: Path) -> None:
     """A small result beside the runs (random.json, tuning.json, behaviours.json, the task's
     config.yaml) as it is (a JSON file with its keys sorted)."""
     if Path(src).suffix == ".json":
-        atomic_write_json(dst, json.loads(Path(src).read_text()))
+        atomic_write_bytes(dst, compact_json_bytes(json.loads(Path(src).read_text())))
     else:
         atomic_write_bytes(dst, Path(src).read_bytes())
 
@@ -198,7 +201,7 @@ def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_tri
         run = json.loads((Path(d) / "run.json").read_text())
         compact = {k: run[k] for k in RUN_KEYS if k in run}
         compact.update(config=run_section(run), config_sha256=config_sha256(run["config"]))
-        atomic_write_bytes(dst / "run.json", json_bytes(compact))
+        atomic_write_bytes(dst / "run.json", compact_json_bytes(compact))
         out.append(dst)
     for f in files:
         copy_file(f, target(f))
