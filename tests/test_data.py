@@ -62,6 +62,8 @@ def test_a_packed_run_holds_what_the_pipeline_reads(results, tmp_path):
                                                                                           "stage"}
     # A tuning run: its record alone.
     assert sorted(p.name for p in (tmp_path / "ladder" / "Pendulum-v1" / "a" / "seed1").iterdir()) == ["run.json"]
+    tuned = json.loads((tmp_path / "ladder" / "Pendulum-v1" / "a" / "seed1" / "run.json").read_text())
+    assert "timeline" not in tuned and tuned["summary"] == json.loads((runs[2] / "run.json").read_text())["summary"]
     # An evaluation run of the ladder: its episodes without their numbers (the row is the episode).
     pack(results, tmp_path / "whole", runs[2:])
     gym = read_trials_csv(tmp_path / "whole" / "ladder" / "Pendulum-v1" / "a" / "seed1" / "trials.csv")

@@ -178,8 +178,8 @@ def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_tri
          network: bool = False, motions: bool = False, files: list[Path] = ()) -> list[Path]:
     """Pack runs (folders under results_root) into the same relative folders under data_root: PPO
     runs (an episodes.csv) by pack_ppo_run, GSBFN runs by pack_run, those of runs_without_trials
-    without their trials (the tuning runs: their tables read run.json alone); copy the small
-    results beside them. Returns the folders and files written."""
+    without their trials and timeline (the tuning runs: their tables read the rest of run.json
+    alone); copy the small results beside them. Returns the folders and files written."""
     results_root, data_root = Path(results_root), Path(data_root)
 
     def target(p: Path) -> Path:
@@ -199,7 +199,7 @@ def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_tri
     for d in runs_without_trials:
         dst = target(d)
         run = json.loads((Path(d) / "run.json").read_text())
-        compact = {k: run[k] for k in RUN_KEYS if k in run}
+        compact = {k: run[k] for k in RUN_KEYS if k in run and k != "timeline"}  # (its progress: read by no one)
         compact.update(config=run_section(run), config_sha256=config_sha256(run["config"]))
         atomic_write_bytes(dst / "run.json", compact_json_bytes(compact))
         out.append(dst)
