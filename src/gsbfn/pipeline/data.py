@@ -81,14 +81,20 @@ def run_section(run: dict) -> dict:
     return {run["task"]: cfg[run["task"]]}
 
 
+def packed_record(run: dict, drop: tuple[str, ...] = ()) -> dict:
+    """A GSBFN run's record as packed: its RUN_KEYS but `drop`, the section of the configuration it
+    read and the whole's sha256."""
+    out = {k: run[k] for k in RUN_KEYS if k in run and k not in drop}
+    out.update(config=run_section(run), config_sha256=config_sha256(run["config"]))
+    return out
+
+
 def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool = False) -> None:
     """A GSBFN run (any task) into out_dir: run.json, trials.csv.gz, and on request network.npz and
     motions.npz (see the module's docstring)."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     run = json.loads((run_dir / "run.json").read_text())
-    out = {k: run[k] for k in RUN_KEYS if k in run}
-    out["config"] = run_section(run)
-    out["config_sha256"] = config_sha256(run["config"])
+    out = packed_record(run)
     if run["task"] == "humanoid":
         with np.load(run_dir / "network.npz") as z:
             c = z["actor_centres"]
@@ -127,7 +133,7 @@ def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
 
 def copy_file(src: Path, dst: Path) -> None:
     """A small result beside the runs (random.json, tuning.json, behaviours.json, the task's
-    config.yaml) as it is (a JSON file with its keys sorted)."""
+    config.yaml) as it is (a JSON file on one line, its keys sorted)."""
     if Path(src).suffix == ".json":
         atomic_write_bytes(dst, compact_json_bytes(json.loads(Path(src).read_text())))
     else:
@@ -199,9 +205,7 @@ def pack(results_root: Path, data_root: Path, runs: list[Path], runs_without_tri
     for d in runs_without_trials:
         dst = target(d)
         run = json.loads((Path(d) / "run.json").read_text())
-        compact = {k: run[k] for k in RUN_KEYS if k in run and k != "timeline"}  # (its progress: read by no one)
-        compact.update(config=run_section(run), config_sha256=config_sha256(run["config"]))
-        atomic_write_bytes(dst / "run.json", compact_json_bytes(compact))
+        atomic_write_bytes(dst / "run.json", compact_json_bytes(packed_record(run, drop=("timeline",))))
         out.append(dst)
     for f in files:
         copy_file(f, target(f))
