@@ -13,7 +13,7 @@ import yaml
 from conftest import subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.stats import difference_interval
-from gsbfn.pipeline.ladder.report import learns, reference
+from gsbfn.pipeline.ladder.report import ladder_claim_row, learns, reference, returns_table, where_it_stops
 from gsbfn.pipeline.ladder.summary import _check_selected, binned, first_reaching, seconds_at
 from gsbfn.pipeline.ladder.tuning import select
 
@@ -119,6 +119,45 @@ def test_learns_when_the_interval_of_the_gain_clears_the_margin():
     spread = _rung([0, 40, 5, 30, 2, 25], rand, anchors=(100,))
     t = learns(spread, "a", 0.1)
     assert t["gain"].low == difference_interval([0, 40, 5, 30, 2, 25], rand).low and t["learns"] == (t["gain"].low > 10)
+
+
+def _summary(rungs):
+    """A ladder summary of hand-made rungs: name, state dim, A's and AE's final returns."""
+    out = []
+    for env, dim, a, ae in rungs:
+        out.append({"env": env, "dim": dim, "budget": 1000, "anchors": [{"algorithm": "TD3", "score": 100.0}],
+                    "random": {"returns": [0.0] * 100, "mean_return": 0.0},
+                    "methods": {"a": {"final_return": a, "seeds": list(range(1, len(a) + 1))},
+                                "ae": {"final_return": ae, "seeds": list(range(1, len(ae) + 1))}}})
+    return {"rungs": out, "learns": {"margin": 0.1}}
+
+
+def test_an_interval_quoted_in_the_headline_is_the_one_of_ladder_md(tmp_path):
+    """AE − A on an 8-D rung: the main report's headline row and ladder.md's table give one
+    bootstrap interval, whatever the rung's position among the rungs; and the row says whether the
+    methods learn there at all."""
+    rng = np.random.default_rng(3)
+    summary = _summary([("Low-v0", 2, list(rng.normal(50, 10, 8)), list(rng.normal(60, 10, 8))),
+                        ("Big-v0", 8, list(rng.normal(2, 1, 8)), list(rng.normal(4, 1, 8)))])
+    path = tmp_path / "summary.json"
+    path.write_text(json.dumps(summary))
+    row = ladder_claim_row(path)
+    table_row = next(line for line in returns_table(summary) if line.startswith("| Big-v0 |"))
+    interval = table_row.split(" | ")[-2]
+    assert f"Big-v0 (8-D) AE − A {interval}: " in row
+    assert "(neither learns there within its budget)" in row  # 2-4 of the way to 100: below the margin
+
+
+def test_the_summary_in_words_never_says_not_on_none():
+    summary = _summary([("Low-v0", 2, [50.0, 60.0], [55.0, 65.0]), ("Big-v0", 8, [1.0, 2.0], [50.0, 60.0])])
+    every = where_it_stops(summary, {"a": {"Low-v0": True, "Big-v0": True}}, {})
+    assert every[0] == "- **A-GSBFN** learns on every rung it ran: Low-v0 (2-D), Big-v0 (8-D)."
+    none = where_it_stops(summary, {"a": {"Low-v0": False, "Big-v0": False}}, {})
+    assert none[0] == "- **A-GSBFN** learns on no rung: not on Low-v0 (2-D), Big-v0 (8-D)."
+    assert not any("none" in line for line in every + none)
+    mixed = where_it_stops(summary, {"a": {"Low-v0": True, "Big-v0": False}, "ae": {"Low-v0": True, "Big-v0": True}}, {})
+    assert mixed[0].endswith("The first rung it fails is 8-D; it learns on no rung above it.")
+    assert "Big-v0 (8-D)" in mixed[-1] and "(only AE-GSBFN learns there)" in mixed[-1]
 
 
 # ---------------------------------------------------------------------- the pipeline, for real

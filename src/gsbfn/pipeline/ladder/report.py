@@ -75,19 +75,31 @@ def _rows_by_dim(summary: dict) -> list[dict]:
     return sorted(summary["rungs"], key=lambda r: (r["dim"], r["budget"]))
 
 
+# A rung's bootstrap intervals are drawn with its row's index as the seed, so that a number quoted in
+# two places (ladder.md, the main report's headline and section) is one interval, not two draws.
+def final_return_interval(summary: dict, env: str, method: str) -> Estimate:
+    i, r = next((i, r) for i, r in enumerate(_rows_by_dim(summary)) if r["env"] == env)
+    return mean_interval(r["methods"][method]["final_return"], seed=i)
+
+
+def ae_minus_a(summary: dict, env: str) -> Estimate:
+    i, r = next((i, r) for i, r in enumerate(_rows_by_dim(summary)) if r["env"] == env)
+    return difference_interval(r["methods"]["ae"]["final_return"], r["methods"]["a"]["final_return"], seed=i)
+
+
 # ---------------------------------------------------------------------- tables
 def returns_table(summary: dict) -> list[str]:
     L = ["| rung | state dim | budget (env steps) | random policy | A-GSBFN | AE-GSBFN | fixed grid | our PPO | "
          "RL Zoo (best published) | AE − A | verdict |", "|---" * 11 + "|"]
-    for i, r in enumerate(_rows_by_dim(summary)):
+    for r in _rows_by_dim(summary):
         m = r["methods"]
-        cell = {k: (f"{_est(mean_interval(m[k]['final_return'], seed=i))} ({len(m[k]['seeds'])})" if k in m else "–")
+        cell = {k: (f"{_est(final_return_interval(summary, r['env'], k))} ({len(m[k]['seeds'])})" if k in m else "–")
                 for k in ("a", "ae", "grid", "ppo")}
         zoo = max(r["anchors"], key=lambda a: a["score"]) if r["anchors"] else None
         zoo_s = f"{_n(zoo['score'])} ({zoo['algorithm']}, {zoo.get('steps', '?'):,} steps)" if zoo and "steps" in zoo \
             else (f"{_n(zoo['score'])} ({zoo['algorithm']})" if zoo else "–")
         if "a" in m and "ae" in m:
-            d = difference_interval(m["ae"]["final_return"], m["a"]["final_return"], seed=i)
+            d = ae_minus_a(summary, r["env"])
             diff, v = _est(d), f"**{verdict(True, d)}**"
         else:
             diff = v = "–"
@@ -235,20 +247,51 @@ def where_it_stops(summary: dict, verdicts: dict, project: dict) -> list[str]:
             continue
         yes = [r for r in rungs if verdicts[k].get(r["env"])]
         no = [r for r in rungs if r["env"] in verdicts[k] and not verdicts[k][r["env"]]]
-        fmt = lambda rs: ", ".join(f"{r['env']} ({r['dim']}-D)" for r in rs) or "none"  # noqa: E731
-        first_fail = no[0]["dim"] if no else None
-        tail = ""
-        if first_fail is not None:
-            above = [r for r in yes if r["dim"] > first_fail]
-            tail = (f" The first rung it fails has a {first_fail}-D state"
-                    + (f"; it learns again above it ({fmt(above)}), so within these budgets the dimension alone does "
-                       "not decide." if above else "; it learns on no rung above it."))
+        fmt = lambda rs: ", ".join(f"{r['env']} ({r['dim']}-D)" for r in rs)  # noqa: E731
+        if not no:
+            lines.append(f"- **{NAMES[k]}** learns on every rung it ran: {fmt(yes)}.")
+            continue
+        if not yes:
+            lines.append(f"- **{NAMES[k]}** learns on no rung: not on {fmt(no)}.")
+            continue
+        first_fail = no[0]["dim"]
+        above = [r for r in yes if r["dim"] > first_fail]
+        tail = (f" The first rung it fails is {first_fail}-D"
+                + (f"; it learns again above it ({fmt(above)}), so within these budgets the dimension alone does "
+                   "not decide." if above else "; it learns on no rung above it."))
         lines.append(f"- **{NAMES[k]}** learns on {fmt(yes)}; not on {fmt(no)}.{tail}")
+    lines += ae_against_a_words(summary, verdicts)
     for task, s in project.items():
         rate = {k: sum(s["methods"][k]["success"]) / len(s["methods"][k]["success"]) for k in ("a", "ae")}
         lines.append(f"- On {PROJECT_NAMES[task]} ({PROJECT_DIMS[task]}-D, the paper's own success test), A-GSBFN "
                      f"succeeds in {rate['a']:.0%} of its runs and AE-GSBFN in {rate['ae']:.0%}.")
     return lines
+
+
+def ae_against_a_words(summary: dict, verdicts: dict) -> list[str]:
+    """The paper's claim on tasks it never saw: per verdict of AE − A, its rungs; where AE is the
+    better, whether either method learns there at all."""
+    by = {}
+    for r in _rows_by_dim(summary):
+        if {"a", "ae"} <= set(r["methods"]):
+            by.setdefault(verdict(True, ae_minus_a(summary, r["env"])), []).append(r)
+    if not by:
+        return []
+    parts = []
+    for v in ("reproduced", "partly", "not reproduced"):
+        for r in by.get(v, []):
+            d = ae_minus_a(summary, r["env"])
+            parts.append(f"{r['env']} ({r['dim']}-D) {_est(d)}: {v}{_learning_context(r['env'], verdicts)}")
+    return ["- **AE − A** (the paper's claim that AE-GSBFN is the better, on tasks it never saw): " + "; ".join(parts) + "."]
+
+
+def _learning_context(env: str, verdicts: dict) -> str:
+    """Where the two GSBFN methods stand by the learns test, said beside an AE − A verdict."""
+    a, ae = verdicts.get("a", {}).get(env), verdicts.get("ae", {}).get(env)
+    if a is None or ae is None:
+        return ""
+    return (" (both learn there)" if a and ae else " (neither learns there within its budget)" if not (a or ae)
+            else f" (only {'A-GSBFN' if a else 'AE-GSBFN'} learns there)")
 
 
 def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
@@ -434,7 +477,7 @@ def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> li
     pend = next((r for r in rungs if r["env"].startswith("Pendulum") and "a" in r["methods"]), None)
     extra = ""
     if pend is not None:
-        e = mean_interval(pend["methods"]["a"]["final_return"])
+        e = final_return_interval(summary, pend["env"], "a")
         best = max(pend["anchors"], key=lambda a: a["score"]) if pend["anchors"] else None
         extra = (f" On Pendulum-v1 A-GSBFN's final return is {_est(e)}"
                  + (f" against the RL Zoo's best {_n(best['score'])} ({best['algorithm']})" if best else "") + ".")
@@ -451,11 +494,12 @@ def ladder_claim_row(summary_path: Path) -> str:
     reproduced where on none, partly otherwise."""
     summary = json.loads(Path(summary_path).read_text())
     big = [r for r in _rows_by_dim(summary) if r["dim"] >= 8 and {"a", "ae"} <= set(r["methods"])]
+    _, learned = learns_table(summary)
     parts, verdicts = [], []
-    for i, r in enumerate(big):
-        d = difference_interval(r["methods"]["ae"]["final_return"], r["methods"]["a"]["final_return"], seed=i)
+    for r in big:
+        d = ae_minus_a(summary, r["env"])
         verdicts.append(verdict(True, d))
-        parts.append(f"{r['env']} ({r['dim']}-D) AE − A {_est(d)}: {verdicts[-1]}")
+        parts.append(f"{r['env']} ({r['dim']}-D) AE − A {_est(d)}: {verdicts[-1]}{_learning_context(r['env'], learned)}")
     if not big:
         return "| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned | no rung of 8 or more entries | **not tested** |"
     overall = ("reproduced" if all(v == "reproduced" for v in verdicts)
