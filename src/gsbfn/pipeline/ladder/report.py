@@ -77,14 +77,18 @@ def _rows_by_dim(summary: dict) -> list[dict]:
 
 # A rung's bootstrap intervals are drawn with its row's index as the seed, so that a number quoted in
 # two places (ladder.md, the main report's headline and section) is one interval, not two draws.
+def _rung_and_seed(summary: dict, env: str) -> tuple[dict, int]:
+    return next((r, i) for i, r in enumerate(_rows_by_dim(summary)) if r["env"] == env)
+
+
 def final_return_interval(summary: dict, env: str, method: str) -> Estimate:
-    i, r = next((i, r) for i, r in enumerate(_rows_by_dim(summary)) if r["env"] == env)
-    return mean_interval(r["methods"][method]["final_return"], seed=i)
+    r, seed = _rung_and_seed(summary, env)
+    return mean_interval(r["methods"][method]["final_return"], seed=seed)
 
 
 def ae_minus_a(summary: dict, env: str) -> Estimate:
-    i, r = next((i, r) for i, r in enumerate(_rows_by_dim(summary)) if r["env"] == env)
-    return difference_interval(r["methods"]["ae"]["final_return"], r["methods"]["a"]["final_return"], seed=i)
+    r, seed = _rung_and_seed(summary, env)
+    return difference_interval(r["methods"]["ae"]["final_return"], r["methods"]["a"]["final_return"], seed=seed)
 
 
 # ---------------------------------------------------------------------- tables
@@ -271,17 +275,12 @@ def where_it_stops(summary: dict, verdicts: dict, project: dict) -> list[str]:
 def ae_against_a_words(summary: dict, verdicts: dict) -> list[str]:
     """The paper's claim on tasks it never saw: per verdict of AE − A, its rungs; where AE is the
     better, whether either method learns there at all."""
-    by = {}
-    for r in _rows_by_dim(summary):
-        if {"a", "ae"} <= set(r["methods"]):
-            by.setdefault(verdict(True, ae_minus_a(summary, r["env"])), []).append(r)
-    if not by:
+    rows = [(r, ae_minus_a(summary, r["env"])) for r in _rows_by_dim(summary) if {"a", "ae"} <= set(r["methods"])]
+    if not rows:
         return []
-    parts = []
-    for v in ("reproduced", "partly", "not reproduced"):
-        for r in by.get(v, []):
-            d = ae_minus_a(summary, r["env"])
-            parts.append(f"{r['env']} ({r['dim']}-D) {_est(d)}: {v}{_learning_context(r['env'], verdicts)}")
+    order = ("reproduced", "partly", "not reproduced")
+    rows = sorted(((r, d, verdict(True, d)) for r, d in rows), key=lambda x: order.index(x[2]))  # (stable: by dim within)
+    parts = [f"{r['env']} ({r['dim']}-D) {_est(d)}: {v}{_learning_context(r['env'], verdicts)}" for r, d, v in rows]
     return ["- **AE − A** (the paper's claim that AE-GSBFN is the better, on tasks it never saw): " + "; ".join(parts) + "."]
 
 
