@@ -293,3 +293,25 @@ def test_claim_map_cells_reuse_main_and_variant_runs():
     assert {c["a"]["name"] for c in slide} == {"wall-slide"} and all(c["a"] is None for c in walls["cells"]
                                                                         if c["cell"][1] == 0)
     assert walls["main_values"] == (5.0, "stop")
+
+
+def test_ladder_ledger_links_the_tuning_table_only_for_what_the_grid_tries():
+    """A ladder row's 'measured' cell links the tuning tables only where ladder.tuning.grid tries more than
+    one value of the row's key; a fixed value (delta_max's reward scale, the evaluation) is 'not measured'."""
+    from gsbfn.pipeline.report import ledger_section
+
+    cfg = C.resolve({})
+    row = _rows_by_topic(ledger_section(cfg, [], ladder=True))
+    link = "| each rung's tuning table: [ladder.md](ladder.md) |"
+    assert row["M of Eq. (9) for a task the paper never saw"].endswith(link)
+    assert row["The noise, gamma and T_erase of a task the paper never saw"].endswith(link)
+    assert row["delta_max against the task's reward scale"].endswith("| not measured |")
+    assert row["The final return of a Gymnasium task"].endswith("| not measured |")
+    assert row["The state of a task the paper never saw"].endswith("| not measured |")
+    # Trying one value only of C is no measurement of its alternative.
+    one = C.resolve({})
+    for g in one["ladder"]["tuning"]["grid"]:
+        if g["key"] == "shape_scale":
+            g["values"] = [1.0]
+    assert _rows_by_topic(ledger_section(one, [], ladder=True))[
+        "M of Eq. (9) for a task the paper never saw"].endswith("| not measured |")

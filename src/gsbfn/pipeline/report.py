@@ -335,6 +335,15 @@ def _units(m: dict) -> str:
     return ", ".join(f"{x.upper()} {np.mean(m[x]['n_actor']):.0f}" for x in ("ae", "a") if x in m)
 
 
+def ladder_tuned_effect(cfg: dict, key: str | None) -> str:
+    """A ladder ledger row's measured effect: each rung's tuning table where ladder.tuning.grid tries more
+    than one value of the row's key (ladder.learner.<key>), else 'not measured'."""
+    tried = {g["key"]: len(g["values"]) for g in cfg["ladder"]["tuning"]["grid"]}
+    if key is not None and tried.get(key.removeprefix("learner."), 0) > 1:
+        return "each rung's tuning table: [ladder.md](ladder.md)"
+    return "not measured"
+
+
 def measured_effect(cfg: dict, task: str, key: str | None, main: dict | None, variants: dict) -> str:
     """The ledger's 'effect of the alternative (measured)' cell: each variant's successes and actor
     units beside the main runs' (from the variant's summary.json), or a link to sensitivity.md where
@@ -407,7 +416,7 @@ def ledger_section(cfg: dict, tasks, sums: dict | None = None, variants: dict | 
                 else:
                     choice = f"`{_fmt_value(value)}`" + (f": {desc}" if desc else "")
                 keytxt = f"`{key}`" if root else f"`{task}.{key}`"
-            effect = ("each rung's tuning table: [ladder.md](ladder.md)" if task == "ladder" and key is not None
+            effect = (ladder_tuned_effect(cfg, key) if task == "ladder"
                       else measured_effect(cfg, task, key, sums.get(task), variants))
             L.append("| " + " | ".join(_cell(x) for x in (topic, paper, choice, keytxt, effect)) + " |")
         L.append("")
