@@ -338,7 +338,7 @@ def _units(m: dict) -> str:
 def ladder_tuned_effect(cfg: dict, key: str | None) -> str:
     """A ladder ledger row's measured effect: each rung's tuning table where ladder.tuning.grid tries more
     than one value of the row's key (ladder.learner.<key>), else 'not measured'."""
-    tried = {g["key"]: len(g["values"]) for g in cfg["ladder"]["tuning"]["grid"]}
+    tried = {k: len(values) for k, values in C.grid_axes(cfg["ladder"]["tuning"]["grid"])}
     if key is not None and tried.get(key.removeprefix("learner."), 0) > 1:
         return "each rung's tuning table: [ladder.md](ladder.md)"
     return "not measured"
