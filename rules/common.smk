@@ -130,9 +130,9 @@ def get_variant_run_dirs(variant):
 
 
 # The humanoid map (rules/humanoid_map.smk): its cells, and the readings run at the paper's protocol.
-HMAP = [v["name"] for v in gconf.humanoid_map_variants(config)]
+HMAP_V = {v["name"]: v for v in gconf.humanoid_map_variants(config)}
 HPROT_V = {v["name"]: v for v in gconf.humanoid_protocol_variants(config)}  # (a sensitivity variant where equal)
-HPROT = list(HPROT_V)
+HMAP, HPROT = list(HMAP_V), list(HPROT_V)
 
 
 def protocol_cell(n):
@@ -147,7 +147,7 @@ def data_behaviours(variant):
 
 def get_map_cells():
     """The humanoid map's cells as its table reads them: each cell's variant, summary, curves and behaviours."""
-    return [{**VARIANTS[n], "name": VARIANTS[n]["cell"], "summary": variant_summary(n),
+    return [{**HMAP_V[n], "name": HMAP_V[n]["cell"], "summary": variant_summary(n),
              "curves": variant_summary(n).replace("summary.json", "curves.npz"), "behaviours": data_behaviours(n)}
             for n in HMAP]
 
@@ -158,9 +158,15 @@ def get_protocol_readings():
              "behaviours": data_behaviours(protocol_cell(n))} for n in HPROT]
 
 
-def get_unit_files(variants):
-    """Where each cell's (or reading's) actor units lie: cell -> units_{variant}.json."""
-    return {VARIANTS[n]["cell"]: f"{RESULTS}/humanoid_map/units_{n}.json" for n in variants}
+def unit_files(variants):
+    """Where each map cell's (or protocol reading's) actor units lie: its cell -> units_{variant}.json.
+    The cell is read from the entry itself: a protocol reading may share its name with a sensitivity
+    variant, whose VARIANTS entry names no cell."""
+    return {v["cell"]: f"{RESULTS}/humanoid_map/units_{v['name']}.json" for v in variants.values()}
+
+
+# (Built when the Snakefile is read, so that any run of it, a dry run too, meets a bad lookup.)
+MAP_UNITS, PROTOCOL_UNITS = unit_files(HMAP_V), unit_files(HPROT_V)
 
 
 # The humanoid's positive control (rules/positive_control.smk): its readings, seeds and runs.

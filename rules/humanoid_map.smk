@@ -59,7 +59,7 @@ rule humanoid_map_table:
         main=f"{DATA}/humanoid/behaviours.json",
         summaries=[variant_summary(n) for n in HMAP],
         data=[p for n in HMAP for p in data_items(variant_group(n))],  # (their behaviours.json)
-        units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HMAP],
+        units=list(MAP_UNITS.values()),
         notice=notice_for("humanoid"),
     output:
         table=report(f"{REPORT}/humanoid_map.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
@@ -69,7 +69,7 @@ rule humanoid_map_table:
     run:
         from gsbfn.pipeline.humanoid_map import write_humanoid_map
         write_humanoid_map(config, get_map_cells(), f"{DATA}/humanoid/behaviours.json", output.table, output.figure,
-                           get_unit_files(HMAP), notice=notice_of(input))
+                           MAP_UNITS, notice=notice_of(input))
 
 
 rule humanoid_map:
@@ -83,7 +83,7 @@ rule humanoid_protocol_table:
     input:
         summaries=[variant_summary(n) for n in HPROT],
         data=[p for n in HPROT for p in data_items(variant_group(protocol_cell(n)))],  # (the map cells' behaviours.json)
-        units=[f"{RESULTS}/humanoid_map/units_{n}.json" for n in HPROT],
+        units=list(PROTOCOL_UNITS.values()),
         notice=notice_for("humanoid"),
     output:
         report(f"{REPORT}/humanoid_protocol.md", caption="../report/humanoid_map.rst", category="Humanoid map"),
@@ -91,7 +91,7 @@ rule humanoid_protocol_table:
         f"{RESULTS}/logs/humanoid_map/protocol_table.log",
     run:
         from gsbfn.pipeline.humanoid_map import write_humanoid_protocol
-        write_humanoid_protocol(config, get_protocol_readings(), output[0], get_unit_files(HPROT), notice=notice_of(input))
+        write_humanoid_protocol(config, get_protocol_readings(), output[0], PROTOCOL_UNITS, notice=notice_of(input))
 
 
 rule humanoid_protocol:
