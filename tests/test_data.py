@@ -14,7 +14,7 @@ import pytest
 from conftest import subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.files import read_trials_csv
-from gsbfn.pipeline.data import check_manifest, manifest, notice, pack
+from gsbfn.pipeline.data import check_manifest, made_by, manifest, notice, pack
 from gsbfn.run.train import GYM, train
 
 
@@ -110,6 +110,13 @@ def test_the_notice_names_the_data_s_revision_and_what_moved(tmp_path):
                          "humanoid": fp("humanoid-now2", "new", {"z": "3"})})
     assert text.startswith("> **Stale results.**") and "maze (data made at `abcdef123456`): `y`" in text
     assert "humanoid" not in text and "new" not in text  # never the current revision
+
+
+def test_a_page_names_each_revision_that_trained_its_runs_once():
+    one = {"code_revisions": ["0123456789abcdef"]}
+    assert made_by([one, one]) == "code revision `0123456789ab`"
+    two = made_by([{"code_revisions": ["ffff000011112222"]}, one, {}])
+    assert two == "code revisions `0123456789ab`, `ffff00001111`, `unknown`"
 
 
 def test_runs_packed_at_another_revision_must_give_the_current_code_s_fingerprints(root, tmp_path):

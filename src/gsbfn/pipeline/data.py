@@ -287,6 +287,14 @@ def notice(data_fps: dict[str, Path], now_fps: dict[str, Path]) -> str:
             "`snakemake -j2` regenerates the data at the current code (docs/data.md).\n\n")
 
 
+def made_by(summaries) -> str:
+    """'code revision(s) `…`': the revisions that trained the runs behind a page, from their
+    summaries' `code_revisions` (a page names them: the fingerprints say whether the current code
+    still gives their numbers, the revisions say which code did)."""
+    revs = sorted({r for s in summaries for r in s.get("code_revisions", ["unknown"])})
+    return f"code revision{'s' if len(revs) > 1 else ''} " + ", ".join(f"`{r[:12]}`" for r in revs)
+
+
 def with_notice(text: str, notice_text: str) -> str:
     """A generated page with the stale-results notice (if any) first."""
     return notice_text + text if notice_text else text
