@@ -205,6 +205,7 @@ def test_aggregate_and_report(runs, tmp_path):
     assert f"| PPO, reading `main` (γ = 0.9) | 2 | {k}/2 [{e.low:.2f}, {e.high:.2f}] |" in text
     assert "| A-GSBFN (main runs, 3000 trials) | 3 | 1/3 [" in text and "| 2/3, 1/3, 1/3 | 0.61 M | 5–7 min |" in text
     assert "](../figs/positive_control.png)" in text
+    assert f"Runs trained by code revision `{runs_json[0]['code_revision'][:12]}`." in text
     t = r["training"][1]
     assert f"| `main` | 3 | {'yes' if r['stands'][1] else 'no'}, {r['evaluation'][1]['steps']}," in text
     assert f"| {t['episodes']:,} ({t['episodes_stood']:,}) |" in text

@@ -12,7 +12,7 @@ import numpy as np
 
 from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes, read_trials_csv
 from ...core.stats import success_interval
-from ..data import with_notice
+from ..data import made_by, with_notice
 
 EPISODE_COLUMNS = ("episode", "env_steps", "steps", "return", "success", "fell", "max_height", "final_height",
                    "final_pitch", "stage")
@@ -268,7 +268,7 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
           f"value coefficient {p['vf_coef']:g}, gradient norm {p['max_grad_norm']:g}, log σ₀ {p['log_std_init']:g}, "
           f"networks {p['net_arch']} (tanh), observations normalized: {'yes' if p['normalize_observation'] else 'no'}, "
           f"rewards scaled: {'yes' if p['normalize_reward'] else 'no'} (positive_control.ppo in config.yaml). "
-          f"Code revision(s): {', '.join(f'`{c}`' for c in s['code_revisions'])}.", ""]
+          f"Runs trained by {made_by([s])}.", ""]
     return "\n".join(L)
 
 
