@@ -3,8 +3,13 @@
 # never results/, so that `snakemake -j2 paper` rebuilds them all from a fresh clone without
 # training. The fingerprints in data/fingerprints/ are those of the code that made the data; the
 # current code's are computed anew, and every report opens with a notice where one moved.
+# Bookkeeping of the checkout's data/ (copies and hashes of small files, seconds each) runs where
+# Snakemake runs, not as cluster jobs: a queue slot and a Snakemake start per copy cost more than it.
 localrules:
     data_notice,
+    pack_run,
+    pack_file,
+    data_manifest,
 
 
 wildcard_constraints:
