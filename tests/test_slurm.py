@@ -101,6 +101,9 @@ def test_every_training_job_ran_in_slurm_and_the_figures_are_the_local_ones(both
     runs = list((remote / "results-small").glob("**/seed*/run.json"))
     assert trained and len(trained) == len([r for r in runs if "examples" not in str(r)])
     assert all(j["state"] == "COMPLETED" for j in trained)
+    # The bookkeeping of data/ is local (rules/data.smk's localrules): every run packed, none through SLURM.
+    assert not [j for j in jobs if j["rule"] in ("pack_run", "pack_file", "data_manifest")], jobs
+    assert len(list((remote / "data-small").glob("**/seed*/run.json"))) == len(trained)
     for name in FIGS:
         assert (remote / "figures-small" / f"{name}.png").read_bytes() == \
             (local / "figures-small" / f"{name}.png").read_bytes(), name
