@@ -175,12 +175,10 @@ claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over grids of two par
       rows: {key: network.eps_max, values: [2.5, 5.0, 20.0]}
       cols: {key: env.wall_contact, values: [stop, slide]}
 
-positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[control]'): PPO on the same humanoid env
-  algorithm: ppo
-  env_steps: 1000000       # control steps per run (a 3000-trial GSBFN run takes about 0.6 M)
-  seeds: 3
+positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[control]'): PPO, SAC, ARS on the same humanoid env
+  env_steps: {ppo: 1000000, sac: 500000, ars: 2000000}  # control steps per run (a 3000-trial GSBFN run takes about 0.6 M)
   checkpoint_every: 50000  # env steps; a killed run resumes there
-  gamma: reading           # the reading's own discount per control step (0.9 under main), or a number
+  gamma: reading           # PPO's and SAC's discount: the reading's own per control step (0.9 under main), or a number
   ppo:                     # SB3 2.9's defaults, except the two normalizations (see the schema)
     learning_rate: 0.0003
     n_envs: 8              # copies of the env per rollout, one policy pass for all (speed; see the schema)
@@ -196,8 +194,42 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     net_arch: [64, 64]
     normalize_observation: true
     normalize_reward: true
+  sac:                     # the RL Zoo's MuJoCo SAC (SB3 defaults, learning_starts 1e4), smaller networks for the CPU
+    source: "RL Zoo hyperparams/sac.yml (MuJoCo: SB3 defaults, learning_starts 1e4), networks [64, 64] for the CPU"
+    learning_rate: 0.0003
+    buffer_size: 1000000
+    learning_starts: 10000
+    batch_size: 256
+    tau: 0.005
+    train_freq: 1
+    gradient_steps: 1
+    ent_coef: auto
+    target_update_interval: 1
+    log_std_init: -3.0
+    net_arch: [64, 64]
+  ars:                     # the RL Zoo's ARS for Hopper-v3, a linear policy on normalized observations
+    source: "RL Zoo hyperparams/ars.yml (Hopper-v3), alive_bonus_offset 0 (no alive bonus here)"
+    n_delta: 8
+    n_top: 4
+    learning_rate: 0.01
+    delta_std: 0.025
+    n_eval_episodes: 1
+    zero_policy: true
+    alive_bonus_offset: 0.0
+    normalize_observation: true
   readings:
     - {name: main, about: "the faithful reading: config.yaml's humanoid section as it is", set: {}}
+    - {name: main-gamma-0-99, about: "main with gamma 0.99 per step", set: {}, gamma: 0.99}
+    - {name: rate-gl-s-dmax, about: "the map's rate reading", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
+  runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows
+    - {learner: ppo, reading: main, seeds: 3}
+    - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
+    - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
+    - {learner: sac, reading: main, seeds: 1}
+    - {learner: sac, reading: main-gamma-0-99, seeds: 1}
+    - {learner: sac, reading: rate-gl-s-dmax, seeds: 1}
+    - {learner: ars, reading: main, seeds: 1}
+    - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
 
 ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbfn train --env ID`: GSBFN on Gymnasium tasks
   learner:           # one rule for a task the paper never saw (see the schema): s(t) = the observation,

@@ -178,20 +178,28 @@ except gconf.ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 
 PC = f"{RESULTS}/positive_control"
-PC_READINGS = pc_spec.reading_names(config)
-PC_SEEDS = list(range(config["first_seed"], config["first_seed"] + config["positive_control"]["seeds"]))
-# Seconds of one env step of a training job: 4.1 ms measured over 20k steps on the 2-core machine
-# while other jobs held it (README, Positive control); the SLURM profile asks for 3x that, plus 10 min.
-PC_STEP_SECONDS = 0.005
+PC_RUNS = pc_spec.runs(config)  # (learner, reading, seeds) of positive_control.runs
+PC_GROUPS = [f"{learner}/{reading}" for learner, reading, _ in PC_RUNS]
+# Seconds of one env step of a training job, per learner: PPO 4.1 ms measured over 20k steps on the
+# 2-core machine while other jobs held it; SAC (a gradient step per env step) about 15 ms there; ARS
+# (no gradient step) as PPO. The SLURM profile asks for 3x that, plus 10 min.
+PC_STEP_SECONDS = {"ppo": 0.005, "sac": 0.02, "ars": 0.005}
 
 
 def get_pc_run_dirs():
-    return [f"{PC}/{r}/seed{s}" for r in PC_READINGS for s in PC_SEEDS]
+    return [f"{PC}/{learner}/{reading}/seed{s}" for learner, reading, seeds in PC_RUNS for s in seeds]
+
+
+def get_pc_group_items(learner, reading):
+    """A (learner, reading)'s runs and what the reading makes optimal for it, under results/."""
+    seeds = next(s for l, r, s in PC_RUNS if (l, r) == (learner, reading))
+    return [f"{PC}/{learner}/{reading}/seed{s}" for s in seeds] + [f"{PC}/{learner}/{reading}/behaviours.json"]
 
 
 def get_pc_runtime(wildcards):
     """Minutes a positive-control training job may run (SLURM `runtime`)."""
-    return int(10 + 3 * PC_STEP_SECONDS * config["positive_control"]["env_steps"] / 60)
+    steps = pc_spec.env_steps(config, wildcards.learner)
+    return int(10 + 3 * PC_STEP_SECONDS[wildcards.learner] * steps / 60)
 
 
 # The ladder (rules/ladder.smk): Gymnasium tasks of rising state dimension.
@@ -331,7 +339,7 @@ def data_items(group):
     if rel[0] == "sensitivity":
         paths = get_variant_run_dirs(rel[1]) + get_variant_json(rel[1])
     elif rel[0] == "positive_control":
-        paths = [f"{PC}/{rel[1]}/seed{s}" for s in PC_SEEDS]
+        paths = get_pc_group_items(rel[1], rel[2])
     elif rel[0] == "ladder":
         paths = get_rung_pack_runs(rel[1]) + get_rung_tuning_runs(rel[1]) + get_rung_json(rel[1])
     else:
@@ -382,7 +390,7 @@ PAPER_GROUPS = {
     "humanoid_protocol": ([f"{REPORT}/humanoid_protocol.md"],
                           [variant_group(n) for n in HPROT] + [variant_group(protocol_cell(n)) for n in HPROT]),
     "positive_control": ([f"{REPORT}/positive_control.md", f"{FIGURES}/positive_control.png"],
-                         [f"{DATA}/positive_control/{r}" for r in PC_READINGS] + [f"{DATA}/humanoid"]),
+                         [f"{DATA}/positive_control/{g}" for g in PC_GROUPS] + [f"{DATA}/humanoid"]),
     "ladder": ([f"{REPORT}/ladder.md", f"{FIGURES}/ladder.png"],
                [f"{DATA}/ladder/{r}" for r in LADDER_RUNGS] + [f"{DATA}/{t}" for t in LADDER_PROJECT]),
 }
@@ -446,8 +454,8 @@ def write_derived_configs():
         gconf.write_yaml_if_changed(gconf.task_config(config, t), f"{RESULTS}/{t}/config.yaml")
     for name, v in VARIANTS.items():
         gconf.write_yaml_if_changed(gconf.variant_task_config(config, name), f"{SENS}/{name}/{v['task']}/config.yaml")
-    for r in PC_READINGS:
-        gconf.write_yaml_if_changed(pc_spec.run_config(config, r), f"{PC}/{r}/config.yaml")
+    for learner, reading, _ in PC_RUNS:
+        gconf.write_yaml_if_changed(pc_spec.run_config(config, reading, learner), f"{PC}/{learner}/{reading}/config.yaml")
     cells = {}  # (a cell's configuration is the same on every rung)
     for rung in LADDER_RUNGS:
         gconf.write_yaml_if_changed(gconf.ladder_rung_config(config, rung), f"{LADDER}/{rung}/config.yaml")

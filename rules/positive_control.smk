@@ -1,58 +1,75 @@
 # `snakemake -j2 positive_control`: the humanoid's positive control (src/gsbfn/pipeline/positive_control/):
-# Stable-Baselines3's PPO on the GSBFN runs' own environment, one job per (reading, seed) of
-# config["positive_control"], then the aggregate and the report. Not part of `snakemake -j2`: it
-# needs the optional `control` extra (pip install -e '.[control]'), which the training jobs check.
+# PPO and SAC (Stable-Baselines3) and ARS (sb3-contrib) on the GSBFN runs' own environment, one job
+# per (learner, reading, seed) of config["positive_control"]["runs"], what each reading makes optimal
+# for each learner, then the aggregate and the report. Not part of `snakemake -j2`: it needs the
+# optional `control` extra (pip install -e '.[control]'), which the training jobs check.
 localrules:
     positive_control_config,
 
 
 wildcard_constraints:
     reading=r"[a-z0-9][a-z0-9-]*",
+    learner=r"ppo|sac|ars",
 
 
 rule positive_control_config:
-    # What one reading's runs depend on (the humanoid env and discount, positive_control with
-    # this reading alone): changing another reading or the seed count keeps finished runs.
+    # What one (learner, reading)'s runs depend on (the humanoid env and discount, positive_control
+    # with this reading and learner alone): changing another one or the seed count keeps finished runs.
     output:
-        f"{PC}/{{reading}}/config.yaml",
+        f"{PC}/{{learner}}/{{reading}}/config.yaml",
     params:
-        section=lambda w: pc_spec.run_config(config, w.reading),
+        section=lambda w: pc_spec.run_config(config, w.reading, w.learner),
     log:
-        f"{RESULTS}/logs/positive_control/{{reading}}_config.log",
+        f"{RESULTS}/logs/positive_control/{{learner}}_{{reading}}_config.log",
     run:
         gconf.write_yaml(params.section, output[0])
 
 
+rule positive_control_behaviours:
+    # The returns of sitting, falling at once and the scripted stand-up under the reading, discounted
+    # with the learner's own gamma (ARS: undiscounted): what its objective ranks first.
+    input:
+        config=ancient(f"{PC}/{{learner}}/{{reading}}/config.yaml"),
+    output:
+        f"{PC}/{{learner}}/{{reading}}/behaviours.json",
+    log:
+        f"{RESULTS}/logs/positive_control/{{learner}}_{{reading}}_behaviours.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn positive-control behaviours --learner {wildcards.learner} --reading {wildcards.reading}"
+        " --config {input.config} --out {output} > {log} 2>&1"
+
+
 rule positive_control_train:
     input:
-        config=ancient(f"{PC}/{{reading}}/config.yaml"),  # (see config_sha256)
+        config=ancient(f"{PC}/{{learner}}/{{reading}}/config.yaml"),  # (see config_sha256)
     output:
-        episodes=f"{PC}/{{reading}}/seed{{seed}}/episodes.csv",
-        evaluation=f"{PC}/{{reading}}/seed{{seed}}/evaluation.json",
-        trajectory=f"{PC}/{{reading}}/seed{{seed}}/evaluation.npz",
-        model=f"{PC}/{{reading}}/seed{{seed}}/model.zip",
-        vecnormalize=f"{PC}/{{reading}}/seed{{seed}}/vecnormalize.pkl",
-        run=f"{PC}/{{reading}}/seed{{seed}}/run.json",
+        episodes=f"{PC}/{{learner}}/{{reading}}/seed{{seed}}/episodes.csv",
+        evaluation=f"{PC}/{{learner}}/{{reading}}/seed{{seed}}/evaluation.json",
+        trajectory=f"{PC}/{{learner}}/{{reading}}/seed{{seed}}/evaluation.npz",
+        model=f"{PC}/{{learner}}/{{reading}}/seed{{seed}}/model.zip",
+        run=f"{PC}/{{learner}}/{{reading}}/seed{{seed}}/run.json",
     params:
-        config_sha256=lambda w: config_sha256(pc_spec.run_config(config, w.reading)),
+        config_sha256=lambda w: config_sha256(pc_spec.run_config(config, w.reading, w.learner)),
     threads: 1
     resources:
         runtime=get_pc_runtime,
         mem_mb=1500,
     log:
-        f"{RESULTS}/logs/positive_control/{{reading}}_seed{{seed}}.log",
+        f"{RESULTS}/logs/positive_control/{{learner}}_{{reading}}_seed{{seed}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/positive_control/{{reading}}_seed{{seed}}.tsv"
+        f"{RESULTS}/benchmarks/positive_control/{{learner}}_{{reading}}_seed{{seed}}.tsv"
     conda:
         "../envs/gsbfn.yaml"
     shell:
-        "gsbfn positive-control train --reading {wildcards.reading} --seed {wildcards.seed}"
-        " --config {input.config} --out $(dirname {output.run}) > {log} 2>&1"
+        "gsbfn positive-control train --learner {wildcards.learner} --reading {wildcards.reading}"
+        " --seed {wildcards.seed} --config {input.config} --out $(dirname {output.run}) > {log} 2>&1"
 
 
 rule positive_control_aggregate:
     input:
-        data=[p for r in PC_READINGS for p in data_items(f"{DATA}/positive_control/{r}")],
+        data=[p for g in PC_GROUPS for p in data_items(f"{DATA}/positive_control/{g}")],
     output:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",

@@ -5,8 +5,9 @@
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
-  gsbfn positive-control train --reading NAME --seed N --out DIR [--config FILE] [--env-steps N]
-  gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--config FILE]
+  gsbfn positive-control train --reading NAME --seed N --out DIR [--learner ppo|sac|ars] [--config FILE] [--env-steps N]
+  gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--learner ppo|sac|ars] [--config FILE]
+  gsbfn positive-control behaviours --reading NAME --out FILE [--learner ppo|sac|ars] [--config FILE]
   gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE] [--note TEXT]
   gsbfn ladder select --runs DIR... --out-config FILE --out-table FILE
@@ -211,23 +212,31 @@ def _page_parser(subparsers, name: str, help_text: str):
 
 
 def _add_positive_control(sub):
-    """`gsbfn positive-control ...`: PPO on the humanoid (positive_control in config.yaml)."""
-    pc = sub.add_parser("positive-control", help="the humanoid's positive control: PPO on the same env")
+    """`gsbfn positive-control ...`: PPO, SAC and ARS on the humanoid (positive_control in config.yaml)."""
+    LEARNERS = C.CONTROL_LEARNERS
+    pc = sub.add_parser("positive-control", help="the humanoid's positive control: PPO, SAC, ARS on the same env")
     pcs = pc.add_subparsers(dest="pc_command", required=True)
-    t = pcs.add_parser("train", help="train one (reading, seed) run (needs the 'control' extra)")
+    t = pcs.add_parser("train", help="train one (learner, reading, seed) run (needs the 'control' extra)")
+    t.add_argument("--learner", choices=LEARNERS, default="ppo", help="the control learner (default: ppo)")
     t.add_argument("--reading", required=True, help="a name in positive_control.readings")
     t.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
     t.add_argument("--out", required=True, type=Path, help="run directory to write")
     t.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
     t.add_argument("--env-steps", type=_pos_int("--env-steps"), default=None,
-                   help="override positive_control.env_steps")
+                   help="override positive_control.env_steps (the learner's)")
     t.add_argument("--quiet", action="store_true", help="no progress lines")
     sn = pcs.add_parser("snapshot", help="a run under way as it stands at its checkpoint, written elsewhere")
+    sn.add_argument("--learner", choices=LEARNERS, default="ppo", help="the control learner (default: ppo)")
     sn.add_argument("--reading", required=True, help="a name in positive_control.readings")
     sn.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
     sn.add_argument("--run", required=True, type=Path, help="the run's directory (holding checkpoint.pkl)")
     sn.add_argument("--out", required=True, type=Path, help="directory for the interim files (not the run's)")
     sn.add_argument("--config", type=Path, default=None, help="the run's configuration")
+    bh = pcs.add_parser("behaviours", help="what a reading makes optimal, discounted with a learner's own gamma")
+    bh.add_argument("--learner", choices=LEARNERS, default="ppo", help="the control learner (default: ppo)")
+    bh.add_argument("--reading", required=True, help="a name in positive_control.readings")
+    bh.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
+    bh.add_argument("--out", required=True, type=Path, help="JSON file to write")
     ag = pcs.add_parser("aggregate", help="collect the runs into a summary and curves")
     ag.add_argument("--runs", required=True, nargs="+", type=Path, help="run directories")
     ag.add_argument("--out-summary", required=True, type=Path)
@@ -246,14 +255,14 @@ def _positive_control(args) -> int:
         if args.env_steps is not None:
             cfg["positive_control"]["env_steps"] = args.env_steps
         PC.spec.check_readings(cfg)
-        spec = PC.run_spec(cfg, args.reading, args.seed)
+        spec = PC.run_spec(cfg, args.reading, args.seed, args.learner)
         _writable_dir(args.out)
-        PC.require_control_extra()
+        PC.require_control_extra(args.learner)
         from .pipeline.positive_control.train import train_control
 
         run = train_control(spec, args.out, progress=None if args.quiet else sys.stderr)
         ev = run["evaluation"]
-        print(f"positive_control/{args.reading}/seed{args.seed}: stands={ev['success']} steps={ev['steps']} "
+        print(f"positive_control/{args.learner}/{args.reading}/seed{args.seed}: stands={ev['success']} steps={ev['steps']} "
               f"max height={ev['max_height']:.3f} m stage={ev['stage']}; {run['env_steps']} env steps, "
               f"{run['episodes']} episodes, wall={run['wall_time_s']} s ({run['us_per_step']} us/step)")
         return 0
@@ -261,15 +270,22 @@ def _positive_control(args) -> int:
         if args.out.resolve() == args.run.resolve():
             raise UsageError(f"--out {args.out}: must not be the run's own directory")
         cfg = C.load(args.config)
-        spec = PC.run_spec(cfg, args.reading, args.seed)
+        spec = PC.run_spec(cfg, args.reading, args.seed, args.learner)
         _writable_dir(args.out)
-        PC.require_control_extra()
+        PC.require_control_extra(args.learner)
         from .pipeline.positive_control.train import snapshot
 
         try:
             snapshot(spec, args.run, args.out)
         except FileNotFoundError as exc:
             raise UsageError(f"--run: {exc}") from None
+        return 0
+    if args.pc_command == "behaviours":
+        from .pipeline.positive_control.summary import write_behaviours
+
+        cfg = C.load(args.config)
+        table = write_behaviours(cfg, args.reading, args.learner, args.out)
+        print("  ".join(f"{k}: {v['discounted']:.4g}" for k, v in table["behaviours"].items()))
         return 0
     from .pipeline.positive_control import summary as S
 

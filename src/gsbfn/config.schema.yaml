@@ -552,44 +552,45 @@ properties:
   positive_control:
     description: >
       The humanoid's positive control, `snakemake -j2 positive_control` (needs the optional
-      `control` extra: pip install -e '.[control]'): Stable-Baselines3's PPO trained on the very
-      same stand-up environment as the GSBFN learner, under each reading below, so that "the task
-      is unlearnable as modelled" can be told from "GSBFN cannot learn it". Not part of the
-      default `snakemake -j2`.
+      `control` extra: pip install -e '.[control]'): well-kept deep-RL and random-search learners
+      (PPO and SAC from Stable-Baselines3, ARS from sb3-contrib) trained on the very same stand-up
+      environment as the GSBFN learner, under the readings below, so that "the task is unlearnable
+      as modelled" can be told from "GSBFN cannot learn it". Not part of the default `snakemake -j2`.
     type: object
     additionalProperties: false
     default: {}
     properties:
-      algorithm:
-        description: The deep-RL agent (Stable-Baselines3).
-        enum: [ppo]
-        default: ppo
       env_steps:
         description: >
-          Control steps (10 ms each) of training per run. PPO trains in whole rollouts of
-          ppo.n_steps, so a run takes the next multiple of it (1,000,000 -> 1,001,472). A
-          3000-trial GSBFN run of the main configuration takes about 0.6 million.
-        type: integer
-        minimum: 1
-        default: 1000000
-      seeds:
-        description: Runs per reading, seeds first_seed, first_seed + 1, ... (the top-level first_seed).
-        type: integer
-        minimum: 3
-        default: 3
+          Control steps (10 ms each) of training per run: one number for every learner, or one
+          per learner. PPO trains in whole rollouts of ppo.n_envs x ppo.n_steps and ARS in whole
+          iterations of 2 x ars.n_delta episodes, so a run takes the next whole one (PPO:
+          1,000,000 -> 1,001,472). A 3000-trial GSBFN run of the main configuration takes about
+          0.6 million.
+        oneOf:
+          - {type: integer, minimum: 1}
+          - type: object
+            additionalProperties: false
+            required: [ppo, sac, ars]
+            properties:
+              ppo: {type: integer, minimum: 1}
+              sac: {type: integer, minimum: 1}
+              ars: {type: integer, minimum: 1}
+        default: {ppo: 1000000, sac: 500000, ars: 2000000}
       checkpoint_every:
         description: >
-          Save the run's whole state every this many env steps (at the start of the next rollout);
-          the same command run again after a kill resumes there and gives the same files.
+          Save the run's whole state every this many env steps (PPO, SAC: at the start of the next
+          rollout; ARS: before the next iteration); the same command run again after a kill
+          resumes there and gives the same files.
         type: integer
         minimum: 1
         default: 50000
       gamma:
         description: >
-          PPO's discount per control step. reading: the reading's own gamma of Eq. (2) as a
-          per-step factor (gsbfn.config.step_discount: 0.9 under the main reading), the same
+          PPO's and SAC's discount per control step. reading: the reading's own gamma of Eq. (2)
+          as a per-step factor (gsbfn.config.step_discount: 0.9 under the main reading), the same
           objective as the GSBFN learner's; or a number (e.g. SB3's default 0.99). A reading's own
-          `gamma` overrides it.
+          `gamma` overrides it. ARS has none: it maximizes the undiscounted return.
         oneOf:
           - {const: reading}
           - {type: number, exclusiveMinimum: 0, maximum: 1}
@@ -643,11 +644,64 @@ properties:
               for. The episodes CSV and the evaluation keep the env's own rewards.
             type: boolean
             default: true
+      sac:
+        description: >
+          SAC's hyper-parameters (Stable-Baselines3). The RL Baselines3 Zoo's MuJoCo settings
+          (hyperparams/sac.yml: SB3's defaults with learning_starts 10000) except the networks:
+          [64, 64] instead of [256, 256], since one gradient step of the larger networks costs about
+          30-50 ms on one core of the 2-core machine (500k of them: several hours a run); the
+          policy samples in [-1, 1] as PPO's.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          source: {description: Where the values come from., type: string, default: "RL Zoo hyperparams/sac.yml (MuJoCo: SB3 defaults, learning_starts 1e4), networks [64, 64] for the CPU"}
+          learning_rate: {description: Adam's step size (constant)., type: number, exclusiveMinimum: 0, default: 0.0003}
+          buffer_size: {description: Replay buffer size (transitions)., type: integer, minimum: 1, default: 1000000}
+          learning_starts: {description: Env steps of uniformly random actions before the first update., type: integer, minimum: 0, default: 10000}
+          batch_size: {description: Minibatch size., type: integer, minimum: 1, default: 256}
+          tau: {description: Soft update coefficient of the target networks., type: number, exclusiveMinimum: 0, maximum: 1, default: 0.005}
+          train_freq: {description: Env steps between updates., type: integer, minimum: 1, default: 1}
+          gradient_steps: {description: Gradient steps per update., type: integer, minimum: 1, default: 1}
+          ent_coef:
+            description: "The entropy coefficient: auto (learned, SB3's default, starting at 1) or a number."
+            oneOf:
+              - {const: auto}
+              - {type: number, minimum: 0}
+            default: auto
+          target_update_interval: {description: Gradient steps between target updates., type: integer, minimum: 1, default: 1}
+          log_std_init: {description: "Initial log standard deviation of the policy (SB3's SAC default -3).", type: number, default: -3.0}
+          net_arch:
+            description: Hidden layers of the actor and of each critic (ReLU).
+            type: array
+            items: {type: integer, minimum: 1}
+            minItems: 1
+            default: [64, 64]
+      ars:
+        description: >
+          ARS's hyper-parameters (sb3-contrib): a linear policy searched on the undiscounted
+          return of whole episodes (no discount, no gradient step per env step). The RL Baselines3
+          Zoo's Hopper-v3 settings (hyperparams/ars.yml), but alive_bonus_offset 0: our env pays
+          no alive bonus to cancel.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          source: {description: Where the values come from., type: string, default: "RL Zoo hyperparams/ars.yml (Hopper-v3), alive_bonus_offset 0 (no alive bonus here)"}
+          n_delta: {description: Random directions sampled per iteration (2 x n_delta episodes)., type: integer, minimum: 1, default: 8}
+          n_top: {description: Best directions used in the update., type: integer, minimum: 1, default: 4}
+          learning_rate: {description: Step size of the update., type: number, exclusiveMinimum: 0, default: 0.01}
+          delta_std: {description: Standard deviation of the exploration noise on the weights., type: number, exclusiveMinimum: 0, default: 0.025}
+          n_eval_episodes: {description: Episodes per candidate., type: integer, minimum: 1, default: 1}
+          zero_policy: {description: Start from all weights zero., type: boolean, default: true}
+          alive_bonus_offset: {description: Added to every step's reward in the search (not to the logged returns)., type: number, default: 0.0}
+          normalize_observation: {description: "Observations normalized by running statistics (VecNormalize, clipped at 10), as the zoo does.", type: boolean, default: true}
       readings:
         description: >
-          Named readings of the paper to train PPO under: each a partial humanoid section laid over
-          the main one, exactly like sensitivity.variants[].set. `main` (set: {}) is the faithful
-          reading, config.yaml's humanoid section as it is. Adding a reading is a config change.
+          Named readings of the paper to train the controls under: each a partial humanoid section
+          laid over the main one, exactly like sensitivity.variants[].set. `main` (set: {}) is the
+          faithful reading, config.yaml's humanoid section as it is. Adding a reading is a config
+          change.
         type: array
         minItems: 1
         items:
@@ -659,7 +713,7 @@ properties:
             about: {description: What the reading changes and why., type: string}
             set: {description: Keys of the humanoid section to change (a partial section)., type: object}
             gamma:
-              description: "PPO's discount for this reading, overriding positive_control.gamma (reading or a number)."
+              description: "PPO's and SAC's discount under this reading, overriding positive_control.gamma (reading or a number)."
               oneOf:
                 - {const: reading}
                 - {type: number, exclusiveMinimum: 0, maximum: 1}
@@ -667,6 +721,23 @@ properties:
           - name: main
             about: "the faithful reading: config.yaml's humanoid section as it is"
             set: {}
+      runs:
+        description: >
+          Which learner trains under which reading, and how many seeds (first_seed, first_seed +
+          1, ...): one job per (learner, reading, seed). A screen runs one seed; the decisive
+          rows at least 5.
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [learner, reading]
+          properties:
+            learner: {enum: [ppo, sac, ars]}
+            reading: {type: string}
+            seeds: {type: integer, minimum: 1, default: 1}
+        default:
+          - {learner: ppo, reading: main, seeds: 3}
   ladder:
     description: >
       `gsbfn train --env ID` and `snakemake -j2 ladder` (paper_report/ladder.md): A-GSBFN and

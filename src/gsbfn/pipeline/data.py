@@ -117,7 +117,7 @@ def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool 
 
 
 def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
-    """A PPO run (the positive control's or a ladder rung's) into out_dir: run.json, episodes.csv.gz,
+    """A control run (the positive control's PPO, SAC, ARS or a ladder rung's PPO) into out_dir: run.json, episodes.csv.gz,
     evaluation.json (and the humanoid's evaluation.npz)."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     run = json.loads((run_dir / "run.json").read_text())

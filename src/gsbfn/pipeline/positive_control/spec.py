@@ -1,5 +1,9 @@
-"""The positive control's readings and the specification of one run, from the validated
-configuration. Nothing here imports torch or Stable-Baselines3."""
+"""The positive control's learners, readings and runs, and the specification of one run, from
+the validated configuration. Nothing here imports torch or Stable-Baselines3.
+
+A run is one (learner, reading, seed): a learner of `LEARNERS` (PPO and SAC from
+Stable-Baselines3, ARS from sb3-contrib) trained on the humanoid env under a reading of
+`positive_control.readings`; `positive_control.runs` lists which pairs train and how many seeds."""
 
 from __future__ import annotations
 
@@ -9,18 +13,21 @@ import importlib.util
 from ...core import config as C
 from ...run.spec import step_discount
 
-ALGORITHMS = ("ppo",)
-EXTRA_MODULES = ("stable_baselines3", "torch")
+LEARNERS = C.CONTROL_LEARNERS
+LABELS = {"ppo": "PPO", "sac": "SAC", "ars": "ARS"}
+EXTRA_MODULES = {"ppo": ("stable_baselines3", "torch"), "sac": ("stable_baselines3", "torch"),
+                 "ars": ("stable_baselines3", "sb3_contrib", "torch")}
 INSTALL = "pip install -e '.[control]'"
+UNDISCOUNTED = "none: ARS maximizes the undiscounted return of a whole episode"
 
 
 class ControlExtraMissing(ImportError):
-    """The optional `control` extra (Stable-Baselines3, torch) is not installed."""
+    """The optional `control` extra (Stable-Baselines3, sb3-contrib, torch) is not installed."""
 
 
-def require_control_extra() -> None:
-    """Stop with the install command when Stable-Baselines3 or torch cannot be imported."""
-    missing = [m for m in EXTRA_MODULES if importlib.util.find_spec(m) is None]
+def require_control_extra(learner: str = "ppo") -> None:
+    """Stop with the install command when a module the learner needs cannot be imported."""
+    missing = [m for m in EXTRA_MODULES[learner] if importlib.util.find_spec(m) is None]
     if missing:
         raise ControlExtraMissing(
             f"the positive control needs the optional 'control' extra ({', '.join(missing)} cannot be imported): "
@@ -52,17 +59,43 @@ def reading_task_config(cfg: dict, name: str) -> dict:
                             f"{exc}") from None
 
 
+def check_learner(learner: str) -> None:
+    if learner not in LEARNERS:
+        raise C.ConfigError(f"learner {learner!r}; allowed: {', '.join(LEARNERS)}")
+
+
+def runs(cfg: dict) -> list[tuple[str, str, list[int]]]:
+    """(learner, reading, seeds) of every entry of positive_control.runs, seeds from first_seed."""
+    first = cfg["first_seed"]
+    return [(r["learner"], r["reading"], list(range(first, first + r.get("seeds", 1))))
+            for r in cfg["positive_control"]["runs"]]
+
+
 def check_readings(cfg: dict) -> None:
-    """Every reading's name is unique and its humanoid section valid (raises ConfigError)."""
+    """Every reading's name is unique and its humanoid section valid; every run names a reading
+    and a learner, once, and ARS no reading whose only change is a discount (raises ConfigError)."""
     names = reading_names(cfg)
     if len(set(names)) != len(names):
         raise C.ConfigError(f"positive_control.readings: names must be unique, got {names}")
     for name in names:
         reading_task_config(cfg, name)
+    pairs = [(r["learner"], r["reading"]) for r in cfg["positive_control"]["runs"]]
+    for learner, name in pairs:
+        if name not in names:
+            raise C.ConfigError(f"positive_control.runs: reading {name!r} is not in positive_control.readings "
+                                f"(allowed: {', '.join(names)})")
+        if learner == "ars" and "gamma" in reading(cfg, name):
+            raise C.ConfigError(f"positive_control.runs: ARS under reading {name!r}, whose `gamma` is a discount: "
+                                "ARS has none (it maximizes the undiscounted return)")
+    if len(set(pairs)) != len(pairs):
+        raise C.ConfigError(f"positive_control.runs: each (learner, reading) once, got {pairs}")
 
 
-def discount(cfg: dict, name: str) -> tuple[float, str]:
-    """PPO's discount per control step under a reading, and where it comes from."""
+def discount(cfg: dict, name: str, learner: str = "ppo") -> tuple[float, str]:
+    """The learner's discount per control step under a reading, and where it comes from (ARS: 1,
+    the undiscounted return)."""
+    if learner == "ars":
+        return 1.0, UNDISCOUNTED
     r = reading(cfg, name)
     setting = r.get("gamma", cfg["positive_control"]["gamma"])
     where = f"positive_control.readings[{name}].gamma" if "gamma" in r else "positive_control.gamma"
@@ -71,6 +104,13 @@ def discount(cfg: dict, name: str) -> tuple[float, str]:
         a = tc["agent"]
         return step_discount(tc), f"the reading's own (humanoid.agent.gamma = {a['gamma']} per {a['gamma_per']})"
     return float(setting), where
+
+
+def env_steps(cfg: dict, learner: str) -> int:
+    """The learner's training budget in control steps (positive_control.env_steps: one number for
+    every learner, or one per learner)."""
+    e = cfg["positive_control"]["env_steps"]
+    return int(e if isinstance(e, int) else e[learner])
 
 
 def map_protocol_note(cfg: dict) -> str | None:
@@ -85,10 +125,10 @@ def map_protocol_note(cfg: dict) -> str | None:
     for cell in cfg["humanoid_map"]["protocol"]:
         tc = C.variant_task_config(cfg, C.HUMANOID_MAP_PREFIX + cell)["humanoid"]
         same = [n for n, t in ours.items()
-                if t["env"] == tc["env"] and step_discount(t) == step_discount(tc)]
+                if t["env"] == tc["env"] and step_discount(t) == step_discount(tc) and "gamma" not in reading(cfg, n)]
         if same:
             parts.append(f"`{cell}` changes only the GSBFN learner (the env and γ per control step are those of "
-                         f"reading `{same[0]}`), so PPO's `{same[0]}` runs are its control")
+                         f"reading `{same[0]}`), so the controls' `{same[0]}` runs are its control")
         else:
             parts.append(f"`{cell}` changes the env or the discount, and no reading of `positive_control.readings` "
                          "matches it: not covered")
@@ -101,27 +141,34 @@ def map_protocol_note(cfg: dict) -> str | None:
 NOT_LEARNING = ("env_steps", "checkpoint_every", "about", "evaluation", "source")
 
 
-def run_spec(cfg: dict, name: str, seed: int) -> dict:
-    """Everything one (reading, seed) run depends on, as plain JSON data (its run.json's `spec`)."""
-    pc = cfg["positive_control"]
-    if pc["algorithm"] not in ALGORITHMS:  # (the schema allows only these)
-        raise C.ConfigError(f"positive_control.algorithm {pc['algorithm']!r}; allowed: {', '.join(ALGORITHMS)}")
+def hyper_parameters(cfg: dict, learner: str) -> dict:
+    """The learner's section of positive_control (its hyper-parameters), without its `source`."""
+    return {k: copy.deepcopy(v) for k, v in cfg["positive_control"][learner].items() if k != "source"}
+
+
+def run_spec(cfg: dict, name: str, seed: int, learner: str = "ppo") -> dict:
+    """Everything one (learner, reading, seed) run depends on, as plain JSON data (its run.json's
+    `spec`): the learner's hyper-parameters under the learner's name (`ppo`, `sac`, `ars`)."""
+    check_learner(learner)
     r = reading(cfg, name)
     tc = reading_task_config(cfg, name)
-    gamma, gamma_from = discount(cfg, name)
-    return {
-        "algorithm": pc["algorithm"],
+    gamma, gamma_from = discount(cfg, name, learner)
+    spec = {
+        "algorithm": learner,
         "reading": name,
         "about": r.get("about", ""),
         "set": copy.deepcopy(r["set"]),
         "seed": int(seed),
-        "env_steps": int(pc["env_steps"]),
-        "checkpoint_every": int(pc["checkpoint_every"]),
+        "env_steps": env_steps(cfg, learner),
+        "checkpoint_every": int(cfg["positive_control"]["checkpoint_every"]),
         "gamma": gamma,
         "gamma_from": gamma_from,
-        "ppo": copy.deepcopy(pc["ppo"]),
+        learner: hyper_parameters(cfg, learner),
         "humanoid": _relevant(tc),
     }
+    if learner != "ppo":  # (PPO's runs in data/ predate the key: their spec stays as it was)
+        spec["source"] = cfg["positive_control"][learner].get("source", "")
+    return spec
 
 
 def ladder_spec(cfg: dict, env_id: str, seed: int, env_steps: int | None = None) -> dict:
@@ -149,18 +196,20 @@ def learning_key(spec: dict) -> str:
     return C.canonical({k: v for k, v in spec.items() if k not in NOT_LEARNING})
 
 
-def run_config(cfg: dict, name: str) -> dict:
-    """The configuration one reading's runs depend on (what the Snakemake job reads): the humanoid
-    section's env and discount, and the positive_control section with this reading alone and
-    without the seed count, so that other sections, other readings and the number of seeds can
-    change without invalidating finished runs."""
-    pc = {k: copy.deepcopy(v) for k, v in cfg["positive_control"].items() if k not in ("seeds", "readings")}
-    pc["readings"] = [copy.deepcopy(reading(cfg, name))]
-    return {"humanoid": _relevant(cfg["humanoid"]), "positive_control": pc}
+def run_config(cfg: dict, name: str, learner: str = "ppo") -> dict:
+    """The configuration one (learner, reading)'s runs depend on (what the Snakemake job reads):
+    the humanoid section's env and discount, and the positive_control section with this reading,
+    this learner's section and budget alone and without the seed count, so that other sections,
+    readings, learners and the number of seeds can change without invalidating finished runs."""
+    pc = cfg["positive_control"]
+    out = {"env_steps": env_steps(cfg, learner), "checkpoint_every": pc["checkpoint_every"], "gamma": pc["gamma"],
+           learner: copy.deepcopy(pc[learner]), "readings": [copy.deepcopy(reading(cfg, name))],
+           "runs": [{"learner": learner, "reading": name}]}
+    return {"humanoid": _relevant(cfg["humanoid"]), "positive_control": out}
 
 
 def _relevant(task_cfg: dict) -> dict:
-    """The part of a humanoid section PPO's runs read: the environment, and the discount of
-    Eq. (2) with its time unit (the default of PPO's gamma)."""
+    """The part of a humanoid section the controls' runs read: the environment, and the discount
+    of Eq. (2) with its time unit (the default of their gamma)."""
     a = task_cfg["agent"]
     return {"env": copy.deepcopy(task_cfg["env"]), "agent": {"gamma": a["gamma"], "gamma_per": a["gamma_per"]}}

@@ -1,6 +1,6 @@
 """The positive control's runs aggregated (summary.json, curves.npz), its Markdown section, the
-report paper_report/positive_control.md and figures/positive_control.png. Reads result files
-only (no torch)."""
+report paper_report/positive_control.md and figures/positive_control.png, and what each reading
+makes optimal for each learner (behaviours.json). Reads result files only (no torch)."""
 
 from __future__ import annotations
 
@@ -58,37 +58,72 @@ def training_summary(rows: list[dict]) -> dict:
     }
 
 
+# ---------------------------------------------------------------------- what a reading makes optimal
+def behaviours_table(cfg: dict, name: str, learner: str) -> dict:
+    """The returns of sitting, falling at once and the scripted stand-up under a reading, ranked by
+    the learner's own objective: discounted from t = 0 with its γ per control step (ARS: 1, the
+    undiscounted return). Simulates the three behaviours (DART)."""
+    from dataclasses import replace
+
+    from ...run.spec import humanoid_params
+    from ...tasks.humanoid.behaviours import returns_table  # DART: only where a behaviour is simulated
+    from .spec import discount, reading_task_config
+
+    gamma, gamma_from = discount(cfg, name, learner)
+    params = replace(humanoid_params(reading_task_config(cfg, name)), info_sensors=False)
+    return {"learner": learner, "reading": name, "gamma_from": gamma_from, **returns_table(params, gamma)}
+
+
+def write_behaviours(cfg: dict, name: str, learner: str, out: Path) -> dict:
+    table = behaviours_table(cfg, name, learner)
+    atomic_write_json(out, table)
+    return table
+
+
 # ---------------------------------------------------------------------- aggregate
-SAME_ACROSS_SEEDS = ("algorithm", "reading", "about", "set", "gamma", "gamma_from", "ppo", "humanoid", "env_steps")
+SAME_ACROSS_SEEDS = ("algorithm", "reading", "about", "set", "gamma", "gamma_from", "ppo", "sac", "ars", "humanoid",
+                     "env_steps")
+BEHAVIOURS = "behaviours.json"
+"""Beside a (learner, reading)'s seed folders: what the reading makes optimal for that learner."""
+
+
+def row_name(learner: str, reading: str) -> str:
+    return f"{learner}/{reading}"
 
 
 def aggregate(run_dirs: list[Path], out_summary: Path, out_curves: Path) -> dict:
-    """summary.json: per reading, per seed, what the trained policy does and what training
-    reached, with steps, wall times and machines; curves.npz: `{reading}__seed{N}__{column}` of
-    the training episodes (CURVE_COLUMNS) and `{reading}__seed{N}__eval_y`, the evaluation
-    episode's breast height per control step."""
-    by_reading: dict[str, list] = {}
+    """summary.json: per (learner, reading), per seed, what the trained policy does and what
+    training reached, with steps, wall times and machines, and what the reading makes optimal for
+    the learner (its behaviours.json, beside the seed folders, where there); curves.npz:
+    `{learner}/{reading}__seed{N}__{column}` of the training episodes (CURVE_COLUMNS) and
+    `...__eval_y`, the evaluation episode's breast height per control step."""
+    by_row: dict[str, list] = {}
     for d in sorted((Path(d) for d in run_dirs), key=str):
         run = json.loads((d / "run.json").read_text())
-        by_reading.setdefault(run["reading"], []).append((d, run))
-    summary: dict = {"readings": {}, "code_revisions": set(), "versions": {}, "interim": False}
+        by_row.setdefault(row_name(run["algorithm"], run["reading"]), []).append((d, run))
+    summary: dict = {"rows": {}, "code_revisions": set(), "versions": {}, "interim": False}
     curves: dict = {}
-    for name, runs in by_reading.items():
+    for name, runs in sorted(by_row.items(), key=lambda kv: _row_order(kv[1][0][1]["spec"])):
         runs.sort(key=lambda dr: dr[1]["seed"])
         spec0 = runs[0][1]["spec"]
         for d, run in runs[1:]:
             diff = [k for k in SAME_ACROSS_SEEDS if run["spec"].get(k) != spec0.get(k)]
             if diff:
-                raise ValueError(f"{d}: reading {name!r} was trained with other {', '.join(diff)} than {runs[0][0]}")
+                raise ValueError(f"{d}: {name!r} was trained with other {', '.join(diff)} than {runs[0][0]}")
         seeds = [run["seed"] for _, run in runs]
         if len(set(seeds)) != len(seeds):
-            raise ValueError(f"reading {name!r}: seeds trained twice in {[str(d) for d, _ in runs]}")
+            raise ValueError(f"{name!r}: seeds trained twice in {[str(d) for d, _ in runs]}")
         env = spec0["humanoid"]["env"]
-        summary["readings"][name] = {
-            "about": spec0["about"], "set": spec0["set"], "algorithm": spec0["algorithm"],
-            "gamma": spec0["gamma"], "gamma_from": spec0["gamma_from"], "ppo": spec0["ppo"],
+        algo = spec0["algorithm"]
+        beh = runs[0][0].parent / BEHAVIOURS
+        summary["rows"][name] = {
+            "learner": algo, "reading": spec0["reading"],
+            "about": spec0["about"], "set": spec0["set"], "algorithm": algo,
+            "gamma": spec0["gamma"], "gamma_from": spec0["gamma_from"], "hyper": spec0[algo],
+            "source": spec0.get("source", ""),
             "env": {k: env[k] for k in ("dt", "t_total", "l_stand", "l_down", "rise_height", "success_tol",
                                         "reward_reading", "reward_scale", "failure_weight") if k in env},
+            "behaviours": json.loads(beh.read_text()) if beh.exists() else None,
             "env_steps_budget": spec0["env_steps"],
             "seeds": seeds,
             "stands": [bool(run["evaluation"]["success"]) for _, run in runs],
@@ -104,8 +139,9 @@ def aggregate(run_dirs: list[Path], out_summary: Path, out_curves: Path) -> dict
         for d, run in runs:
             summary["interim"] |= bool(run.get("interim", False))
             summary["code_revisions"].add(run["code_revision"])
-            for pkg in ("stable-baselines3", "torch"):
-                summary["versions"].setdefault(pkg, set()).add(run["versions"].get(pkg))
+            for pkg in ("stable-baselines3", "sb3-contrib", "torch"):
+                if pkg in run["versions"]:
+                    summary["versions"].setdefault(pkg, set()).add(run["versions"][pkg])
             cols = read_trials_csv(d / "episodes.csv") if run["episodes"] else {c: np.zeros(0) for c in CURVE_COLUMNS}
             for c in CURVE_COLUMNS:
                 curves[f"{name}__seed{run['seed']}__{c}"] = np.asarray(cols[c], dtype=np.float64)
@@ -113,9 +149,41 @@ def aggregate(run_dirs: list[Path], out_summary: Path, out_curves: Path) -> dict
                 curves[f"{name}__seed{run['seed']}__eval_y"] = ev["y"]
     summary["code_revisions"] = sorted(summary["code_revisions"])
     summary["versions"] = {k: sorted(str(x) for x in v) for k, v in summary["versions"].items()}
+    summary["verdict"] = verdict(summary)
     atomic_write_bytes(out_curves, npz_bytes(curves))
     atomic_write_json(out_summary, summary)
     return summary
+
+
+def _row_order(spec: dict) -> tuple:
+    """Rows by learner (PPO, SAC, ARS), then reading name."""
+    from .spec import LEARNERS
+
+    return (LEARNERS.index(spec["algorithm"]), spec["reading"])
+
+
+def optimal(row: dict) -> str | None:
+    """The behaviour (sit, fall, stand) the row's learner's objective ranks first under its reading
+    (None: no behaviours.json)."""
+    b = row.get("behaviours")
+    return None if b is None else b["best_discounted"]
+
+
+def verdict(summary: dict) -> dict:
+    """Whether the humanoid as modelled is learnable, by the controls: `yes` when some trained
+    policy of a control stands (the GSBFN criterion, an existence proof: the reward led a
+    learner to a standing policy); `undetermined` when none does (only a reward-only optimizer
+    that also fails would put it on the model). With the rows that stood, the rows where standing
+    is what the objective ranks first, and the closest row (highest breast height in training)."""
+    R = summary["rows"]
+    stood = [n for n, r in R.items() if any(r["stands"])]
+    stand_first = [n for n, r in R.items() if optimal(r) == "stand"]
+    heights = {n: max((t["max_height"] for t in r["training"] if t["max_height"] is not None), default=None)
+               for n, r in R.items()}
+    known = {n: h for n, h in heights.items() if h is not None}
+    closest = sorted(known, key=lambda n: -known[n])[:2]
+    return {"learnable": "yes" if stood else "undetermined", "stood": stood, "stand_first": stand_first,
+            "closest": closest, "closest_heights": [known[n] for n in closest]}
 
 
 # ---------------------------------------------------------------------- report
@@ -165,7 +233,8 @@ def _gsbfn_rows(gsbfn_summary: Path | None) -> tuple[list[str], str]:
             f"{sum(t is not None for t in m['first_stage_trial'][str(st)])}/{n}" for st in STAGES) \
             if "first_stage_trial" in m else "—"
         steps = f"{_mean(m['total_steps']) / 1e6:.2f} M"
-        rows.append(f"| {label} (main runs, {m['trials']} trials) | {n} | {k}/{n} [{e.low:.2f}, {e.high:.2f}] | "
+        rows.append(f"| {label} (main runs, {m['trials']} trials) | `main` | Eq. (2)'s, humanoid.agent | — | {n} | "
+                    f"{k}/{n} [{e.low:.2f}, {e.high:.2f}] | "
                     f"{stood} | {height} | {first} | {steps} | {_fmt_s(m['wall_time_s'])} |")
     return rows, f"GSBFN rows: `{gsbfn_summary}` (criterion {s['methods'][next(iter(s['methods']))]['criterion']})."
 
@@ -179,30 +248,87 @@ def _reward_reading(env: dict) -> str:
     return ", ".join(parts)
 
 
+def _label(r: dict) -> str:
+    from .spec import LABELS
+
+    return LABELS[r["learner"]]
+
+
+def _objective(r: dict) -> str:
+    """The learner's objective: its γ per control step, or the undiscounted return (ARS)."""
+    return "undiscounted" if r["learner"] == "ars" else f"γ = {r['gamma']:.6g}"
+
+
+def _optimal_cell(r: dict) -> str:
+    """What the row's objective ranks first among sitting, falling at once and the scripted
+    stand-up, with the three returns; marked in bold where it is not standing."""
+    b = r.get("behaviours")
+    if b is None:
+        return "—"
+    vals = ", ".join(f"{k} {b['behaviours'][k]['discounted']:.1f}" for k in ("stand", "sit", "fall"))
+    best = b["best_discounted"]
+    head = "standing" if best == "stand" else f"**{ {'sit': 'sitting', 'fall': 'falling'}[best] } is optimal**"
+    return f"{head} ({vals})"
+
+
+def in_short(s: dict) -> list[str]:
+    """The page's bottom line, from the verdict: which controls stood where, and whose failure
+    the GSBFN rows are."""
+    v = s.get("verdict") or verdict(s)
+    R = s["rows"]
+    lines = []
+    if v["learnable"] == "yes":
+        where = "; ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({sum(R[n]['stands'])}/{len(R[n]['stands'])})"
+                          for n in v["stood"])
+        lines.append(f"**The humanoid as modelled is learnable**: a trained control policy stands it up from the "
+                     f"sitting start ({where}), so where GSBFN does not under the same reading, the failure is the "
+                     "method's.")
+    else:
+        close = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({h:.3f} m)"
+                          for n, h in zip(v["closest"], v["closest_heights"]))
+        lines.append(f"**Undetermined**: no trained control policy stands the robot up under any reading here "
+                     f"({sum(len(r['stands']) for r in R.values())} runs of {len(R)} (learner, reading) rows; the "
+                     f"highest breast heights in training: {close}). Until some learner, or an optimizer of the "
+                     "reward alone, stands it up, the GSBFN humanoid rows cannot say whether the method or the "
+                     "model of the task fails.")
+    falls = [n for n, r in R.items() if optimal(r) in ("sit", "fall")]
+    if falls:
+        lines.append("Rows whose objective ranks sitting or falling above the scripted stand-up (a control that "
+                     "does not stand there does what its rewards ask): " +
+                     ", ".join(f"{_label(R[n])} `{R[n]['reading']}`" for n in falls) + ".")
+    return lines
+
+
 def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path | None = None,
                              figure: str | None = None, level: str = "##", note: str | None = None) -> str:
     """The positive control as a Markdown section (heading `level`): what was trained, the
-    stand-up rate of the trained policies per reading with 95 % Wilson intervals, what training
-    reached (episodes that stood, the highest breast height, the Fig. 10 stages), what it cost,
-    beside the GSBFN main runs when their summary.json is given and exists; `figure`: a path
-    (relative to the Markdown file) of figures/positive_control.png to show; `note`: a paragraph
-    put first (e.g. which runs are still missing)."""
+    stand-up rate of the trained policies per (learner, reading) with 95 % Wilson intervals and
+    what the reading makes optimal for the learner's objective, what training reached (episodes
+    that stood, the highest breast height, the Fig. 10 stages), what it cost, beside the GSBFN
+    main runs when their summary.json is given and exists; `figure`: a path (relative to the
+    Markdown file) of figures/positive_control.png to show; `note`: a paragraph put first."""
     s = json.loads(Path(summary_path).read_text())
-    R = s["readings"]
+    R = s["rows"]
     sub = level + "#"
-    sb3 = ", ".join(s["versions"].get("stable-baselines3", [])) or "?"
-    torch_v = ", ".join(s["versions"].get("torch", [])) or "?"
-    L = [f"{level} Positive control: PPO on the same environment", "",
-         f"Stable-Baselines3 {sb3} PPO (torch {torch_v}, CPU, one thread) trained on the GSBFN runs' own "
-         "`HumanoidStandUpEnv`, built from the same validated humanoid section (`gsbfn.run.trial.task_env`), under "
-         "each reading of `positive_control.readings`. The policy acts in [-1, 1], rescaled to the env's "
-         "±u_max; PPO's discount per control step is the reading's own γ of Eq. (2) unless the configuration "
-         "sets a number. **Stands** means the trained policy's deterministic (mean-action) episode from the "
-         "sitting start stands at t_total, the test of the GSBFN runs' `greedy_rollout` criterion. A PPO that "
-         "stands shows the task learnable as modelled (so GSBFN's failure there is the learner's); a PPO that "
-         "does not leaves the task itself in doubt under that reading.", ""]
+    v = lambda pkg: ", ".join(s["versions"].get(pkg, [])) or "?"  # noqa: E731
+    learners = sorted({r["learner"] for r in R.values()}, key=lambda k: ("ppo", "sac", "ars").index(k))
+    names = ", ".join(_label({"learner": k}) for k in learners)
+    L = [f"{level} Positive control: {names} on the same environment", "",
+         f"Stable-Baselines3 {v('stable-baselines3')} (PPO, SAC) and sb3-contrib {v('sb3-contrib')} (ARS), torch "
+         f"{v('torch')}, CPU, one thread, trained on the GSBFN runs' own `HumanoidStandUpEnv`, built from the same "
+         "validated humanoid section (`gsbfn.run.trial.task_env`), under the readings of "
+         "`positive_control.readings`. The policies act in [-1, 1], rescaled to the env's ±u_max. PPO's and SAC's "
+         "discount per control step is the reading's own γ of Eq. (2) unless the reading sets a number; ARS "
+         "maximizes the undiscounted return of whole episodes. **Stands** means the trained policy's deterministic "
+         "episode from the sitting start stands at t_total, the test of the GSBFN runs' `greedy_rollout` "
+         "criterion. A control that stands shows the task learnable as modelled (so GSBFN's failure there is the "
+         "learner's); a control that does not leaves the task itself in doubt under that reading. **What the "
+         "objective ranks first**: the returns of the scripted stand-up, of sitting still and of falling at once "
+         "(`gsbfn.tasks.humanoid.behaviours`), discounted from t = 0 with the row's own γ (ARS: undiscounted); "
+         "where sitting or falling comes first, a control that does not stand does what its rewards ask.", ""]
     if note:
         L += [note, ""]
+    L += [f"{sub} In short", ""] + [f"- {line}" for line in in_short(s)] + [""]
     if s.get("interim"):
         done = ", ".join(f"`{n}` {', '.join(f'{x:,}' for x in r['env_steps'])} of {r['env_steps_budget']:,}"
                          for n, r in R.items())
@@ -210,23 +336,24 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
               "the trained policy is the policy at the checkpoint, evaluated without exploration. "
               "`snakemake -j2 positive_control` resumes the runs and rewrites this.", ""]
     if figure:
-        L += [f"![PPO on the humanoid: breast height in training and in the trained policy's episode]({figure})", ""]
+        L += [f"![The controls on the humanoid: breast height in training and in the trained policy's episode]"
+              f"({figure})", ""]
     L += [f"{sub} Stand-up rate and what training reached", "",
-          "| learner | runs | stands (trained policy) [95 % Wilson] | fraction of training episodes that stood | "
-          "highest breast height in training [m] | runs reaching stage i, ii, iii | env steps per run | "
-          "wall time per run |", "|---|---|---|---|---|---|---|---|"]
+          "| learner | reading | objective | what the objective ranks first (returns of stand, sit, fall) | runs | "
+          "stands (trained policy) [95 % Wilson] | fraction of training episodes that stood | highest breast "
+          "height in training [m] | runs reaching stage i, ii, iii | env steps per run | wall time per run |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in R.items():
         n, k = len(r["seeds"]), sum(r["stands"])
         e = success_interval(k, n)
         tr = r["training"]
         episodes = sum(t["episodes"] for t in tr)
-        stood = sum(t["episodes_stood"] for t in tr) / episodes if episodes else float("nan")
+        stood = f"{sum(t['episodes_stood'] for t in tr) / episodes:.4f}" if episodes else "—"
         heights = [t["max_height"] for t in tr if t["max_height"] is not None]
         reached = ", ".join(f"{sum(t['first_stage'][str(st)] is not None for t in tr)}/{n}" for st in STAGES)
-        L.append(f"| PPO, reading `{name}` (γ = {r['gamma']:.6g}) | {n} | {k}/{n} [{e.low:.2f}, {e.high:.2f}] | "
-                 f"{stood:.4f} | {max(heights):.3f} | {reached} | {_mean(r['env_steps']) / 1e6:.2f} M | "
-                 f"{_fmt_s(r['wall_time_s'])} |" if heights else
-                 f"| PPO, reading `{name}` | {n} | {k}/{n} [{e.low:.2f}, {e.high:.2f}] | — | — | — | "
+        L.append(f"| {_label(r)} | `{r['reading']}` | {_objective(r)} | {_optimal_cell(r)} | {n} | "
+                 f"{k}/{n} [{e.low:.2f}, {e.high:.2f}] | {stood} | "
+                 f"{f'{max(heights):.3f}' if heights else '—'} | {reached if heights else '—'} | "
                  f"{_mean(r['env_steps']) / 1e6:.2f} M | {_fmt_s(r['wall_time_s'])} |")
     grows, gnote = _gsbfn_rows(Path(gsbfn_summary) if gsbfn_summary is not None else None)
     L += grows + [""]
@@ -236,10 +363,10 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
           f"t_total = {first['t_total']} s. {gnote}", ""]
 
     L += [f"{sub} Per run", "",
-          "| reading | seed | trained policy: stands, steps, return, highest breast height [m], stage | "
+          "| learner | reading | seed | trained policy: stands, steps, return, highest breast height [m], stage | "
           "training episodes (stood) | highest breast height in training [m] (at env step) | first episode of "
           "stage i / ii / iii | episode length, last tenth (steps) | env steps | wall time | µs per env step |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in R.items():
         for seed, ev, t, steps, wall, us in zip(r["seeds"], r["evaluation"], r["training"], r["env_steps"],
                                                r["wall_time_s"], r["us_per_step"]):
@@ -247,28 +374,30 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
             last = "—" if t["mean_steps_last_tenth"] is None else f"{t['mean_steps_last_tenth']:.0f}"
             firsts = " / ".join("—" if t["first_stage"][str(k)] is None else f"{t['first_stage'][str(k)]['episode']:,}"
                                 for k in STAGES)
-            L.append(f"| `{name}` | {seed} | {'yes' if ev['success'] else 'no'}, {ev['steps']}, {ev['return']:.0f}, "
-                     f"{ev['max_height']:.3f}, {STAGE_NAMES[int(ev['stage'])]} | {t['episodes']:,} "
+            L.append(f"| {_label(r)} | `{r['reading']}` | {seed} | {'yes' if ev['success'] else 'no'}, {ev['steps']}, "
+                     f"{ev['return']:.0f}, {ev['max_height']:.3f}, {STAGE_NAMES[int(ev['stage'])]} | {t['episodes']:,} "
                      f"({t['episodes_stood']:,}) | {high} | {firsts} | {last} | {steps:,} | "
                      f"{'—' if wall is None else f'{wall / 60:.1f} min'} | {'—' if us is None else f'{us:.0f}'} |")
     L.append("")
 
     L += [f"{sub} Readings and settings", ""]
     for name, r in R.items():
-        p = r["ppo"]
         changes = json.dumps(r["set"], sort_keys=True) if r["set"] else "nothing (config.yaml's humanoid section)"
-        L.append(f"- `{name}`: {r['about'] or '(no description)'}; changes {changes}; γ = {r['gamma']:.6g} per "
-                 f"control step, {r['gamma_from']}; Eq. (17) read as {_reward_reading(r['env'])}; budget "
-                 f"{r['env_steps_budget']:,} env steps per run (whole rollouts of {p['n_envs']} × {p['n_steps']}); machine: "
-                 f"{'; '.join(r['machines'])}.")
-    p = next(iter(R.values()))["ppo"]
-    L += ["", f"PPO: learning rate {p['learning_rate']:g}, {p['n_envs']} env copies × n_steps {p['n_steps']} per "
-          f"update, batch {p['batch_size']}, "
-          f"{p['n_epochs']} epochs, GAE λ {p['gae_lambda']:g}, clip {p['clip_range']:g}, entropy {p['ent_coef']:g}, "
-          f"value coefficient {p['vf_coef']:g}, gradient norm {p['max_grad_norm']:g}, log σ₀ {p['log_std_init']:g}, "
-          f"networks {p['net_arch']} (tanh), observations normalized: {'yes' if p['normalize_observation'] else 'no'}, "
-          f"rewards scaled: {'yes' if p['normalize_reward'] else 'no'} (positive_control.ppo in config.yaml). "
-          f"Runs trained by {made_by([s])}.", ""]
+        gamma = (r["gamma_from"] if r["learner"] == "ars" else
+                 f"γ = {r['gamma']:.6g} per control step, {r['gamma_from']}")
+        L.append(f"- {_label(r)}, `{r['reading']}`: {r['about'] or '(no description)'}; changes {changes}; {gamma}; "
+                 f"Eq. (17) read as {_reward_reading(r['env'])}; budget {r['env_steps_budget']:,} env steps per run; "
+                 f"machine: {'; '.join(r['machines'])}.")
+    L.append("")
+    seen = set()
+    for r in R.values():
+        if r["learner"] in seen:
+            continue
+        seen.add(r["learner"])
+        hyper = ", ".join(f"{k} {json.dumps(x)}" for k, x in r["hyper"].items())
+        src = r["source"] or {"ppo": "SB3 2.9's defaults, except the two normalizations"}.get(r["learner"], "")
+        L.append(f"- {_label(r)} (positive_control.{r['learner']} in config.yaml; {src}): {hyper}.")
+    L += ["", f"Runs trained by {made_by([s])}.", ""]
     return "\n".join(L)
 
 
@@ -293,7 +422,7 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
     evaluation episode per seed; l_stand, the stage-ii height and l_down drawn across."""
     from ..figures.common import moving_average, plt, save
 
-    R = summary["readings"]
+    R = summary["rows"]
     with np.load(curves_path) as z:
         curves = {k: z[k] for k in z.files}
     fig, axes = plt.subplots(len(R), 2, figsize=(9.0, 3.0 * len(R)), squeeze=False)
@@ -320,11 +449,12 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
             ax.set_ylim(0.1, 0.4)
         row[0].set_xlabel("env steps [million]")
         row[0].set_ylabel("highest breast height [m]")
-        row[0].set_title(f"{name}: training episodes (dots; lines: mean of 50)", fontsize=9)
+        title = f"{_label(r)}, {r['reading']}"
+        row[0].set_title(f"{title}: training episodes (dots; lines: mean of 50)", fontsize=9)
         row[1].set_xlim(0, env["t_total"])
         row[1].set_xlabel("t [s]")
         row[1].set_ylabel("breast height [m]")
-        row[1].set_title(f"{name}: trained policy, no exploration (stands in {k}/{n})", fontsize=9)
+        row[1].set_title(f"{title}: trained policy, no exploration (stands in {k}/{n})", fontsize=9)
         row[0].legend(fontsize=7, loc="lower right")
         row[1].legend(fontsize=7, loc="lower right")
     fig.tight_layout()

@@ -1,12 +1,13 @@
-"""One positive-control run: Stable-Baselines3's PPO on the humanoid stand-up environment of the
-GSBFN runs (the same class, built from the same validated section, sensors off as in training),
-with checkpoints, an evaluation of the trained deterministic policy, and its output files. The
+"""One positive-control run: a learner of spec.LEARNERS (Stable-Baselines3's PPO or SAC, or
+sb3-contrib's ARS) on the humanoid stand-up environment of the GSBFN runs (the same class, built
+from the same validated section, sensors off as in training), with checkpoints, an evaluation of
+the trained deterministic policy, and its output files. The
 same machinery trains PPO on a ladder rung (a Gymnasium env as `gymnasium.make` gives it, the
 RL Zoo's hyper-parameters, evaluated on the GSBFN runs' evaluation episodes): a spec with an
 `env` id (spec.ladder_spec) is such a run.
 
-Needs the optional `control` extra (torch, Stable-Baselines3): nothing else imports this module
-at module level.
+Needs the optional `control` extra (torch, Stable-Baselines3, sb3-contrib): nothing else imports
+this module at module level.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -38,6 +39,7 @@ from .summary import EPISODE_COLUMNS, GYM_EPISODE_COLUMNS, gym_training_summary,
 
 CHECKPOINT = "checkpoint.pkl"
 OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "model.zip", "vecnormalize.pkl", "run.json")
+"""A run's files (vecnormalize.pkl only where the learner normalizes: PPO and ARS as configured)."""
 OBS_CLIP = 10.0  # VecNormalize's defaults: normalized observations and rewards clipped to +-10
 REWARD_CLIP = 10.0
 
@@ -187,12 +189,74 @@ def make_env(spec: dict, tally: Tally) -> tuple[gym.Env, EpisodeLog]:
 
 
 def label(spec: dict) -> str:
-    return f"ladder/{spec['env']}/ppo" if is_ladder(spec) else f"positive_control/{spec['reading']}"
+    if is_ladder(spec):
+        return f"ladder/{spec['env']}/ppo"
+    return f"positive_control/{spec['algorithm']}/{spec['reading']}"
 
 
 def build(spec: dict):
+    """A fresh learner of spec['algorithm'] seeded with the run's seed, on its (vectorized,
+    normalized as configured) env; the run's Tally and each env's EpisodeLog."""
+    return {"ppo": _build_ppo, "sac": _build_sac, "ars": _build_ars}[spec["algorithm"]](spec)
+
+
+def _normalized_venv(envs: list, spec: dict, norm_obs: bool, norm_reward: bool):
+    venv = DummyVecEnv([lambda e=e: e for e, _ in envs])
+    if not (norm_obs or norm_reward):
+        return venv
+    return VecNormalize(venv, norm_obs=norm_obs, norm_reward=norm_reward, clip_obs=OBS_CLIP, clip_reward=REWARD_CLIP,
+                        gamma=spec["gamma"])
+
+
+def _build_sac(spec: dict):
+    """SAC on one env (one gradient step per env step as configured), raw rewards as the RL Zoo's
+    MuJoCo SAC; the policy samples in [-1, 1]."""
+    p = spec["sac"]
+    tally = Tally()
+    envs = [make_env(spec, tally)]
+    venv = _normalized_venv(envs, spec, False, False)
+    model = SAC("MlpPolicy", venv, learning_rate=p["learning_rate"], buffer_size=p["buffer_size"],
+                learning_starts=p["learning_starts"], batch_size=p["batch_size"], tau=p["tau"], gamma=spec["gamma"],
+                train_freq=p["train_freq"], gradient_steps=p["gradient_steps"], ent_coef=p["ent_coef"],
+                target_update_interval=p["target_update_interval"],
+                policy_kwargs={"net_arch": list(p["net_arch"]), "log_std_init": p["log_std_init"]},
+                seed=spec["seed"], device="cpu", verbose=0)
+    return model, venv, tally, [log for _, log in envs]
+
+
+def _build_ars(spec: dict):
+    """ARS (sb3-contrib) with its linear policy on one env, observations normalized as configured;
+    each candidate's episode return is the env's own, undiscounted."""
+    p = spec["ars"]
+    tally = Tally()
+    envs = [make_env(spec, tally)]
+    venv = _normalized_venv(envs, spec, p["normalize_observation"], False)
+    model = _ars_class()("LinearPolicy", venv, n_delta=p["n_delta"], n_top=p["n_top"], learning_rate=p["learning_rate"],
+                         delta_std=p["delta_std"], zero_policy=p["zero_policy"],
+                         alive_bonus_offset=p["alive_bonus_offset"], n_eval_episodes=p["n_eval_episodes"],
+                         seed=spec["seed"], device="cpu", verbose=0)
+    return model, venv, tally, [log for _, log in envs]
+
+
+def _ars_class():
+    """sb3-contrib's ARS with a hook before each iteration (its deltas are drawn at the iteration's
+    start, before any callback of the iteration runs): the checkpoint is taken there."""
+    from sb3_contrib import ARS
+
+    class CheckpointedARS(ARS):
+        before_update = None
+
+        def _do_one_update(self, callback, async_eval) -> None:
+            if self.before_update is not None:
+                self.before_update()
+            super()._do_one_update(callback, async_eval)
+
+    return CheckpointedARS
+
+
+def _build_ppo(spec: dict):
     """The vectorized (ppo.n_envs copies, stepped one after the other), normalized env and a
-    fresh PPO seeded with the run's seed; the run's Tally and each env's EpisodeLog."""
+    fresh PPO."""
     p = spec["ppo"]
     tally = Tally()
     envs = [make_env(spec, tally) for _ in range(p["n_envs"])]
@@ -227,19 +291,20 @@ def deterministic_torch() -> None:
 
 
 # ---------------------------------------------------------------------- checkpoints
-def _state(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], key: str, wall_s: float,
+def _state(model, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], key: str, wall_s: float,
            rollout_start: bool = True) -> dict:
-    """Everything the rest of the run depends on, taken between two rollouts."""
+    """Everything the rest of the run depends on, taken between two rollouts (PPO, SAC) or two
+    iterations (ARS)."""
     return {
         "key": key,
         "num_timesteps": model.num_timesteps,
         "n_updates": model._n_updates,
-        "episode_num": model._episode_num,
+        "episode_num": getattr(model, "_episode_num", 0),
         "progress_remaining": model._current_progress_remaining,
         "policy": model.policy.state_dict(),
-        "optimizer": model.policy.optimizer.state_dict(),
-        "last_obs": np.array(model._last_obs),
-        "last_episode_starts": np.array(model._last_episode_starts),
+        "learner": _learner_state(model),
+        "last_obs": None if model._last_obs is None else np.array(model._last_obs),
+        "last_episode_starts": None if model._last_episode_starts is None else np.array(model._last_episode_starts),
         "vecnormalize": None if not isinstance(venv, VecNormalize) else {
             "obs_rms": venv.obs_rms, "ret_rms": venv.ret_rms, "returns": np.array(venv.returns),
             "old_obs": np.array(venv.old_obs), "old_reward": np.array(venv.old_reward)},
@@ -248,12 +313,55 @@ def _state(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog],
         "env_steps": tally.env_steps,
         "episodes_under_way": [log.state() for log in logs],
         # gSDE's matrices of the rollout starting now (None at the end of a run: the next rollout draws its own)
-        "sde": _sde_state(model) if rollout_start else None,
+        "sde": _sde_state(model) if rollout_start and isinstance(model, PPO) else None,
         "wall_s": wall_s,
     }
 
 
-def _sde_state(model: PPO) -> dict | None:
+def _learner_state(model) -> dict:
+    """What a learner keeps beyond its policy's parameters: optimizers, SAC's entropy coefficient
+    and the filled part of its replay buffer, ARS's weights."""
+    if isinstance(model, PPO):
+        return {"optimizer": model.policy.optimizer.state_dict()}
+    if isinstance(model, SAC):
+        rb, n = model.replay_buffer, model.replay_buffer.size()
+        return {"actor_optimizer": model.actor.optimizer.state_dict(),
+                "critic_optimizer": model.critic.optimizer.state_dict(),
+                "log_ent_coef": None if model.ent_coef_optimizer is None else model.log_ent_coef.detach().clone(),
+                "ent_coef_optimizer": None if model.ent_coef_optimizer is None else model.ent_coef_optimizer.state_dict(),
+                "last_original_obs": None if model._last_original_obs is None else np.array(model._last_original_obs),
+                # (the warm-up's uniform actions come from the action space's own generator)
+                "action_space_rng": model.action_space.np_random.bit_generator.state,
+                "buffer": {"pos": rb.pos, "full": rb.full, **{name: np.array(getattr(rb, name)[:n]) for name in
+                                                              ("observations", "next_observations", "actions",
+                                                               "rewards", "dones", "timeouts")}}}
+    return {"weights": model.weights.clone(), "old_count": model.old_count}
+
+
+def _restore_learner(model, state: dict) -> None:
+    ls = state["learner"]
+    if isinstance(model, PPO):
+        model.policy.optimizer.load_state_dict(ls["optimizer"])
+    elif isinstance(model, SAC):
+        model.actor.optimizer.load_state_dict(ls["actor_optimizer"])
+        model.critic.optimizer.load_state_dict(ls["critic_optimizer"])
+        if ls["log_ent_coef"] is not None:
+            with torch.no_grad():
+                model.log_ent_coef.copy_(ls["log_ent_coef"])
+            model.ent_coef_optimizer.load_state_dict(ls["ent_coef_optimizer"])
+        model._last_original_obs = ls["last_original_obs"]
+        model.action_space.np_random.bit_generator.state = ls["action_space_rng"]
+        rb, b = model.replay_buffer, ls["buffer"]
+        for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"):
+            getattr(rb, name)[:len(b[name])] = b[name]
+        rb.pos, rb.full = b["pos"], b["full"]
+    else:
+        model.weights = ls["weights"].clone()
+        model.policy.load_from_vector(model.weights.cpu())
+        model.old_count = ls["old_count"]
+
+
+def _sde_state(model) -> dict | None:
     """gSDE's noise matrices, drawn at the start of the rollout the checkpoint is taken at."""
     if not model.use_sde:
         return None
@@ -261,7 +369,7 @@ def _sde_state(model: PPO) -> dict | None:
     return {"mat": ad.exploration_mat.clone(), "mats": ad.exploration_matrices.clone(), "dist": ad.weights_dist}
 
 
-def resume_rollout(model: PPO, state: dict) -> None:
+def resume_rollout(model, state: dict) -> None:
     """At the first rollout of a sitting resumed from a checkpoint taken at a rollout's start, with
     gSDE: SB3 has just drawn new noise matrices (with the generator as the checkpoint left it, so
     not the checkpoint's); put back the checkpoint's matrices and the generator's state after they
@@ -288,7 +396,7 @@ def load_checkpoint(out: Path, key: str, budget: int) -> dict | None:
     return state
 
 
-def restore(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], state: dict) -> float:
+def restore(model, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], state: dict) -> float:
     """Put a freshly built run into the checkpoint's state (the RNGs last). Returns how far the
     replayed envs' observations are from the checkpoint's (the largest absolute difference).
 
@@ -299,13 +407,14 @@ def restore(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog]
     and the resumed run is a valid run but not byte-identical to an uninterrupted one (which is
     deterministic: its interleaving is always the same)."""
     model.policy.load_state_dict(state["policy"])
-    model.policy.optimizer.load_state_dict(state["optimizer"])
+    _restore_learner(model, state)
     model.num_timesteps = state["num_timesteps"]
     model._n_updates = state["n_updates"]
     model._episode_num = state["episode_num"]
     model._current_progress_remaining = state["progress_remaining"]
-    model._last_obs = np.array(state["last_obs"])
-    model._last_episode_starts = np.array(state["last_episode_starts"])
+    model._last_obs = None if state["last_obs"] is None else np.array(state["last_obs"])
+    model._last_episode_starts = (None if state["last_episode_starts"] is None
+                                  else np.array(state["last_episode_starts"]))
     vn = state["vecnormalize"]
     if vn is not None:
         venv.obs_rms, venv.ret_rms = vn["obs_rms"], vn["ret_rms"]
@@ -330,14 +439,21 @@ def restore(model: PPO, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog]
 
 class _Checkpoints(BaseCallback):
     """Saves the state at the start of the first rollout past each multiple of `every` env steps
-    (the previous rollout trained on, the buffer empty), and prints a progress line."""
+    (the previous rollout trained on, the buffer empty), and prints a progress line. ARS: at the
+    start of the first iteration past it instead (`tick` from the learner's hook; its rollouts
+    start after the iteration has drawn its directions)."""
 
-    def __init__(self, every: int, save, progress, first=None):
+    def __init__(self, every: int, save, progress, first=None, on_rollouts: bool = True):
         super().__init__()
         self.every, self.save, self.progress, self.first = every, save, progress, first
+        self.on_rollouts = on_rollouts
         self.next_at = None
 
     def _on_rollout_start(self) -> None:
+        if self.on_rollouts:
+            self.tick()
+
+    def tick(self) -> None:
         n = self.model.num_timesteps
         if self.next_at is None:  # the first rollout of this sitting: nothing new to save
             self.next_at = (n // self.every + 1) * self.every
@@ -354,7 +470,7 @@ class _Checkpoints(BaseCallback):
 
 
 # ---------------------------------------------------------------------- evaluation
-def evaluate(model: PPO, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
+def evaluate(model, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
     """The trained policy without exploration (its mean action) on a fresh env. The humanoid: one
     episode from the fixed start, what it reaches and its trajectory (breast height, reward,
     action). A rung: the GSBFN runs' evaluation episodes (the k-th reset with seed + k), their
@@ -382,7 +498,7 @@ def evaluate(model: PPO, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
     return result, traj
 
 
-def _evaluate_episodes(model: PPO, venv: VecNormalize, spec: dict) -> dict:
+def _evaluate_episodes(model, venv: VecNormalize, spec: dict) -> dict:
     ev = spec["evaluation"]
     tally = Tally()
     env, _ = make_env(spec, tally)
@@ -407,10 +523,12 @@ def _machine() -> str:
     return f"{name}, {os.cpu_count()} cores"
 
 
-def _versions() -> dict:
+def _versions(spec: dict) -> dict:
     out = package_versions()
     out["torch"] = torch.__version__
     out["stable-baselines3"] = version("stable-baselines3")
+    if spec.get("algorithm") == "ars":
+        out["sb3-contrib"] = version("sb3-contrib")
     return out
 
 
@@ -476,8 +594,14 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
 
     if model.num_timesteps < budget:
         first = None if state is None else (lambda: resume_rollout(model, state))
-        model.learn(total_timesteps=budget - model.num_timesteps, callback=_Checkpoints(spec["checkpoint_every"],
-                    save, report, first), log_interval=None, reset_num_timesteps=state is None)
+        per_iteration = spec.get("algorithm") == "ars"
+        clock = _Checkpoints(spec["checkpoint_every"], save, report, first, on_rollouts=not per_iteration)
+        if per_iteration:
+            model.before_update = clock.tick
+        model.learn(total_timesteps=budget - model.num_timesteps, callback=clock, log_interval=None,
+                    reset_num_timesteps=state is None)
+        if per_iteration:
+            model.before_update = None  # (the hook holds the env, which model.save must not pickle)
         save(rollout_start=False)  # the end state, from which a larger budget extends the run
     report()
     steps = model.num_timesteps
@@ -511,7 +635,7 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
         "evaluation": evaluation,
         "training": gym_training_summary(tally.rows) if ladder else training_summary(tally.rows),
         "timeline": timeline,
-        "versions": _versions(),
+        "versions": _versions(spec),
         "code_revision": git_revision(),
         "machine": _machine(),
         "torch_threads": torch.get_num_threads(),
@@ -552,7 +676,7 @@ def snapshot(spec: dict, run_dir: Path, out: Path, progress=sys.stderr) -> dict:
         "interim": True, "snapshot_of": str(run_dir),
         "algorithm": spec["algorithm"], "reading": spec["reading"], "seed": spec["seed"], "spec": spec,
         "env_steps": steps, "episodes": len(tally.rows), "evaluation": evaluation,
-        "training": training_summary(tally.rows), "versions": _versions(), "code_revision": git_revision(),
+        "training": training_summary(tally.rows), "versions": _versions(spec), "code_revision": git_revision(),
         "machine": _machine(), "torch_threads": torch.get_num_threads(), "resumed_from_env_step": None,
         "resume_state_deviation": deviation, "learn_time_s": round(learn_s, 3), "wall_time_s": round(learn_s, 3),
         "us_per_step": round(1e6 * learn_s / max(1, steps), 3),
