@@ -1,5 +1,6 @@
-"""The humanoid's positive control (PPO on the same env) for real, at a tiny budget: the files'
-contents, determinism, resume after kill -9, the aggregate and report, bad input.
+"""The humanoid's positive control (PPO, SAC and ARS on the same env) for real, at a tiny budget: the
+files' contents, determinism, resume after kill -9 of each learner, what a reading makes optimal,
+the aggregate and report, bad input.
 
 Needs the optional `control` extra (stable-baselines3, torch); skipped without it."""
 
@@ -39,9 +40,30 @@ def _write(path, data):
     return path
 
 
-def _train_cmd(cfg_path, out, seed=1, reading="main"):
-    return gsbfn_cmd() + ["positive-control", "train", "--reading", reading, "--seed", str(seed), "--out", str(out),
-                          "--config", str(cfg_path)]
+# SAC past its warm-up (uniform actions) and ARS over several iterations, checkpoints inside both.
+OTHERS = {"positive_control": {"env_steps": {"ppo": 1024, "sac": 1500, "ars": 6000}, "checkpoint_every": 400,
+                               "sac": {"learning_starts": 300, "batch_size": 64},
+                               "ars": {"n_delta": 2, "n_top": 1}}}
+
+
+def _train_cmd(cfg_path, out, seed=1, reading="main", learner="ppo"):
+    return gsbfn_cmd() + ["positive-control", "train", "--learner", learner, "--reading", reading, "--seed", str(seed),
+                          "--out", str(out), "--config", str(cfg_path)]
+
+
+def _kill_after_checkpoint_and_resume(cmd, out):
+    """Run cmd, kill -9 it once out/checkpoint.pkl is there, then run it again to the end."""
+    proc = subprocess.Popen(cmd, env=subprocess_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None and not (out / "checkpoint.pkl").exists():
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (out / "run.json").exists()
+    resumed = subprocess.run(cmd, env=subprocess_env(), capture_output=True, text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
 
 
 def _train_all(jobs):
@@ -65,19 +87,36 @@ def runs(tmp_path_factory):
     one, two = _write(d / "one.yaml", ONE_ENV), _write(d / "two.yaml", TWO_ENVS)
     _train_all([(one, d / "a", 1), (two, d / "c", 2), (two, d / "e", 2), (two, d / "f", 3)])
     # kill -9 once the first checkpoint is there, then the same command again
-    proc = subprocess.Popen(_train_cmd(one, d / "k", 1), env=subprocess_env(), stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 300
-    while time.time() < deadline and proc.poll() is None and not (d / "k" / "checkpoint.pkl").exists():
-        time.sleep(0.01)
-    assert proc.poll() is None, "the run ended before it could be killed"
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert not (d / "k" / "run.json").exists()
-    resumed = subprocess.run(_train_cmd(one, d / "k", 1), env=subprocess_env(), capture_output=True, text=True,
-                             timeout=600)
-    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    _kill_after_checkpoint_and_resume(_train_cmd(one, d / "k", 1), d / "k")
     return d
+
+
+@pytest.fixture(scope="module")
+def others(tmp_path_factory):
+    """SAC and ARS, seed 1: each uninterrupted, and killed after a checkpoint and resumed."""
+    pytest.importorskip("sb3_contrib", reason="ARS needs the 'control' extra: pip install -e '.[control]'")
+    d = tmp_path_factory.mktemp("pc_others")
+    cfg = _write(d / "others.yaml", OTHERS)
+    for learner in ("sac", "ars"):
+        proc = subprocess.run(_train_cmd(cfg, d / learner, learner=learner), env=subprocess_env(),
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        _kill_after_checkpoint_and_resume(_train_cmd(cfg, d / f"{learner}-k", learner=learner), d / f"{learner}-k")
+    return d
+
+
+@pytest.mark.parametrize("learner", ["sac", "ars"])
+def test_sac_and_ars_runs_resume_to_the_same_files(others, learner):
+    run = json.loads((others / learner / "run.json").read_text())
+    assert run["algorithm"] == learner and run["spec"][learner] == S.hyper_parameters(C.resolve(OTHERS), learner)
+    assert run["spec"]["gamma"] == (1.0 if learner == "ars" else 0.9)
+    assert run["env_steps"] >= S.env_steps(C.resolve(OTHERS), learner)
+    ev = json.loads((others / learner / "evaluation.json").read_text())
+    assert ev == run["evaluation"] and run["episodes"] >= 1
+    resumed = json.loads((others / f"{learner}-k" / "run.json").read_text())
+    assert resumed["resumed_from_env_step"] is not None and resumed["resume_state_deviation"] == 0.0
+    for name in COMPARED:
+        assert (others / f"{learner}-k" / name).read_bytes() == (others / learner / name).read_bytes(), name
 
 
 def test_run_files_hold_the_episodes_and_the_evaluation(runs):
@@ -173,15 +212,16 @@ def test_aggregate_and_report(runs, tmp_path):
     proc = aggregate("f", "c")
     assert proc.returncode == 0, proc.stderr
     s = json.loads(summary.read_text())
-    r = s["readings"]["main"]
+    r = s["rows"]["ppo/main"]
     runs_json = [json.loads((runs / x / "run.json").read_text()) for x in ("c", "f")]
     assert r["seeds"] == [2, 3] and r["env_steps"] == [1024, 1024] and r["gamma"] == 0.9
     assert r["stands"] == [j["evaluation"]["success"] for j in runs_json]
     assert r["training"] == [j["training"] for j in runs_json]
     with np.load(curves) as z:
-        assert np.array_equal(z["main__seed2__max_height"], read_trials_csv(runs / "c" / "episodes.csv")["max_height"])
+        assert np.array_equal(z["ppo/main__seed2__max_height"],
+                              read_trials_csv(runs / "c" / "episodes.csv")["max_height"])
         with np.load(runs / "f" / "evaluation.npz") as ev:
-            assert np.array_equal(z["main__seed3__eval_y"], ev["y"])
+            assert np.array_equal(z["ppo/main__seed3__eval_y"], ev["y"])
 
     # beside a (made-up) GSBFN summary in the aggregate's format, and without one
     gsbfn = tmp_path / "humanoid" / "summary.json"
@@ -202,12 +242,13 @@ def test_aggregate_and_report(runs, tmp_path):
     from gsbfn.core.stats import success_interval
 
     e = success_interval(k, 2)
-    assert f"| PPO, reading `main` (γ = 0.9) | 2 | {k}/2 [{e.low:.2f}, {e.high:.2f}] |" in text
-    assert "| A-GSBFN (main runs, 3000 trials) | 3 | 1/3 [" in text and "| 2/3, 1/3, 1/3 | 0.61 M | 5–7 min |" in text
+    assert f"| PPO | `main` | γ = 0.9 | — | 2 | {k}/2 [{e.low:.2f}, {e.high:.2f}] |" in text
+    assert "| A-GSBFN (main runs, 3000 trials) | `main` | Eq. (2)'s, humanoid.agent | — | 3 | 1/3 [" in text
+    assert "| 2/3, 1/3, 1/3 | 0.61 M | 5–7 min |" in text
     assert "](../figs/positive_control.png)" in text
     assert f"Runs trained by code revision `{runs_json[0]['code_revision'][:12]}`." in text
     t = r["training"][1]
-    assert f"| `main` | 3 | {'yes' if r['stands'][1] else 'no'}, {r['evaluation'][1]['steps']}," in text
+    assert f"| PPO | `main` | 3 | {'yes' if r['stands'][1] else 'no'}, {r['evaluation'][1]['steps']}," in text
     assert f"| {t['episodes']:,} ({t['episodes_stood']:,}) |" in text
     first = png.read_bytes()
     assert first[:8] == b"\x89PNG\r\n\x1a\n"
@@ -235,8 +276,17 @@ def test_bad_reading_and_bad_keys_are_named(runs, tmp_path):
         S.check_readings(cfg)
     with pytest.raises(C.ConfigError, match="positive_control.gamma"):
         C.resolve({"positive_control": {"gamma": 1.5}})
-    with pytest.raises(C.ConfigError, match="positive_control.seeds"):
-        C.resolve({"positive_control": {"seeds": 2}})
+    with pytest.raises(C.ConfigError, match=r"positive_control.runs.0.seeds"):
+        C.resolve({"positive_control": {"runs": [{"learner": "ppo", "reading": "main", "seeds": 0}]}})
+    with pytest.raises(C.ConfigError, match=r"positive_control.runs.0.learner"):
+        C.resolve({"positive_control": {"runs": [{"learner": "td3", "reading": "main"}]}})
+    cfg = C.resolve({"positive_control": {"runs": [{"learner": "sac", "reading": "nope"}]}})
+    with pytest.raises(C.ConfigError, match=r"positive_control.runs: reading 'nope' .*allowed: main"):
+        S.check_readings(cfg)
+    cfg = C.resolve({"positive_control": {"readings": [{"name": "g", "set": {}, "gamma": 0.99}],
+                                          "runs": [{"learner": "ars", "reading": "g"}]}})
+    with pytest.raises(C.ConfigError, match="ARS has none"):
+        S.check_readings(cfg)
     proc = subprocess.run(gsbfn_cmd() + ["positive-control", "aggregate", "--runs", str(tmp_path), "--out-summary",
                                          str(tmp_path / "s.json"), "--out-curves", str(tmp_path / "c.npz")],
                           env=subprocess_env(), capture_output=True, text=True)
@@ -260,6 +310,9 @@ def test_readings_and_discount():
     assert S.discount(cfg, "main")[0] == 0.9
     assert S.discount(cfg, "per-second")[0] == pytest.approx(0.9 ** 0.01)
     assert S.discount(cfg, "ppo-default-gamma") == (0.99, "positive_control.readings[ppo-default-gamma].gamma")
+    assert S.discount(cfg, "ppo-default-gamma", "sac")[0] == 0.99 and S.discount(cfg, "per-second", "ars") == (
+        1.0, S.UNDISCOUNTED)  # ARS: the undiscounted return, whatever the reading
+    assert S.run_spec(cfg, "main", 1, "ars")["ars"] == S.hyper_parameters(cfg, "ars")
     spec = S.run_spec(cfg, "per-second", 4)
     assert spec["seed"] == 4 and spec["humanoid"]["agent"] == {"gamma": 0.9, "gamma_per": "second"}
     # a reading's runs depend on its own entry only, not on the seed count or the other readings
@@ -282,7 +335,7 @@ def test_workflow_target_plans_one_job_per_seed_and_stays_out_of_rule_all(root, 
     out = proc.stdout
     assert out.count("rule positive_control_train:") == 3
     for seed in (1, 2, 3):
-        assert f"results/positive_control/main/seed{seed}/run.json" in out
+        assert f"results/positive_control/ppo/main/seed{seed}/run.json" in out
     assert "rule positive_control_report:" in out and "rule train:" not in out
     # as in a fresh clone: the report and figure committed, no results/
     for f in ("paper_report/positive_control.md", "figures/positive_control.png"):
@@ -317,3 +370,33 @@ def test_snapshot_of_a_finished_run_is_the_run(runs, tmp_path):
                                          str(runs / "a"), "--out", str(tmp_path / "t"), "--config", str(cfg_path)],
                           env=subprocess_env(), capture_output=True, text=True)
     assert proc.returncode == 2 and "no checkpoint.pkl of this run's specification" in proc.stderr
+
+
+def test_a_row_whose_objective_ranks_falling_first_is_marked(runs, tmp_path):
+    """What a reading makes optimal, simulated: under `main`, ARS's undiscounted objective ranks
+    falling at once above the scripted stand-up (the 10-s trial's running penalty); the row says
+    so, and the page's bottom line names it, while a row without behaviours shows none."""
+    cfg = C.resolve({})
+    table = PS.behaviours_table(cfg, "main", "ars")
+    b = table["behaviours"]
+    assert table["gamma_per_step"] == 1.0 and b["stand"]["success"] and b["fall"]["fell"]
+    assert all(v["discounted"] == v["return"] for v in b.values())  # undiscounted
+    assert table["best_discounted"] == max(b, key=lambda k: b[k]["return"]) == "fall"
+    group = tmp_path / "ars" / "main"
+    (group / "seed3").mkdir(parents=True)
+    for name in OUTPUTS:  # a PPO run's files stand in for the row's (the page reads only their results)
+        (group / "seed3" / name).write_bytes((runs / "f" / name).read_bytes())
+    run = json.loads((runs / "f" / "run.json").read_text())
+    run["algorithm"] = run["spec"]["algorithm"] = "ars"
+    (group / "seed3" / "run.json").write_text(json.dumps(run))
+    PS.write_behaviours(cfg, "main", "ars", group / PS.BEHAVIOURS)
+    PS.aggregate([group / "seed3", runs / "c"], tmp_path / "summary.json", tmp_path / "curves.npz")
+    text = PS.positive_control_section(tmp_path / "summary.json")
+    fall, stand = b["fall"]["return"], b["stand"]["return"]
+    assert f"| ARS | `main` | undiscounted | **falling is optimal** (stand {stand:.1f}, sit " in text
+    assert f"fall {fall:.1f}) |" in text
+    assert "| PPO | `main` | γ = 0.9 | — |" in text
+    assert "Rows whose objective ranks sitting or falling above the scripted stand-up" in text and "ARS `main`" in text
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert list(s["rows"]) == ["ppo/main", "ars/main"]  # learners in their order
+    assert s["verdict"]["learnable"] == ("yes" if any(r["stands"][0] for r in s["rows"].values()) else "undetermined")

@@ -339,7 +339,7 @@ def _learner_state(model) -> dict:
 
 
 def _restore_learner(model, state: dict) -> None:
-    ls = state["learner"]
+    ls = state.get("learner") or {"optimizer": state["optimizer"]}  # (PPO's checkpoints before SAC and ARS)
     if isinstance(model, PPO):
         model.policy.optimizer.load_state_dict(ls["optimizer"])
     elif isinstance(model, SAC):
@@ -389,9 +389,13 @@ def save_checkpoint(out: Path, state: dict) -> None:
 
 def load_checkpoint(out: Path, key: str, budget: int) -> dict | None:
     """The run's checkpoint if one exists for the same learning specification and not beyond the
-    budget; else None (the run starts over)."""
+    budget, or the end state of a run of this very budget (PPO and ARS overshoot it by the rest of
+    a rollout or an iteration: a kill after the end state was saved only evaluates again); else
+    None (the run starts over)."""
     state = read_pickle(out / CHECKPOINT)
-    if not isinstance(state, dict) or state.get("key") != key or state.get("num_timesteps", budget + 1) > budget:
+    if not isinstance(state, dict) or state.get("key") != key:
+        return None
+    if state.get("num_timesteps", budget + 1) > budget and state.get("end_of_budget") != budget:
         return None
     return state
 
@@ -572,9 +576,9 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
 
     timeline = [] if state is None else list(state.get("timeline", []))  # (episodes, env steps, seconds)
 
-    def save(rollout_start: bool = True):
+    def save(rollout_start: bool = True, end_of_budget: int | None = None):
         save_checkpoint(out, {**_state(model, venv, tally, logs, key, elapsed(), rollout_start),
-                              "timeline": list(timeline)})
+                              "timeline": list(timeline), "end_of_budget": end_of_budget})
 
     def report():
         timeline.append([len(tally.rows), model.num_timesteps, round(elapsed(), 3)])
@@ -602,7 +606,7 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
                     reset_num_timesteps=state is None)
         if per_iteration:
             model.before_update = None  # (the hook holds the env, which model.save must not pickle)
-        save(rollout_start=False)  # the end state, from which a larger budget extends the run
+        save(rollout_start=False, end_of_budget=budget)  # the end state, from which a larger budget extends the run
     report()
     steps = model.num_timesteps
     learn_s = elapsed()
