@@ -13,6 +13,8 @@ rule report:
         behaviours=[f"{DATA}/humanoid/behaviours.json"] if "humanoid" in TASKS else [],
         # The ladder's answer to "is the learner sound?", where its data are in data/.
         ladder=[f"{LADDER}/summary.json"] if has_data("ladder") else [],
+        # Whether the humanoid as modelled is learnable, where the positive control's data are in data/.
+        control=[f"{PC}/summary.json"] if has_data("positive_control") else [],
         notice=notice_for(*TASKS, *(["gym"] if has_data("ladder") else [])),
     output:
         report(f"{REPORT}/README.md", caption="../report/paper_report.rst", category="Report"),
@@ -24,6 +26,7 @@ rule report:
         variants=" ".join(f"--variant {n} {variant_summary(n)}" for n in REPORT_VARIANTS),
         behaviours=f"--behaviours {DATA}/humanoid/behaviours.json" if "humanoid" in TASKS else "",
         ladder=f"--ladder {LADDER}/summary.json" if has_data("ladder") else "",
+        control=f"--control {PC}/summary.json" if has_data("positive_control") else "",
     log:
         f"{RESULTS}/logs/report.log",
     conda:
@@ -31,5 +34,5 @@ rule report:
     shell:
         "gsbfn report --config {params.configs} {input.config} --config-name '{params.config_name}'"
         " --summary {input.summaries} --figures-dir {params.figures_dir} {params.baseline} {params.variants}"
-        " {params.behaviours} {params.ladder} --notice {input.notice}"
+        " {params.behaviours} {params.ladder} {params.control} --notice {input.notice}"
         " --out {output} > {log} 2>&1"

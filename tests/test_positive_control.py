@@ -388,6 +388,7 @@ def test_a_row_whose_objective_ranks_falling_first_is_marked(runs, tmp_path):
         (group / "seed3" / name).write_bytes((runs / "f" / name).read_bytes())
     run = json.loads((runs / "f" / "run.json").read_text())
     run["algorithm"] = run["spec"]["algorithm"] = "ars"
+    run["spec"]["ars"] = cfg["positive_control"]["ars"]  # the hyper-parameters an ARS run's spec holds
     (group / "seed3" / "run.json").write_text(json.dumps(run))
     PS.write_behaviours(cfg, "main", "ars", group / PS.BEHAVIOURS)
     PS.aggregate([group / "seed3", runs / "c"], tmp_path / "summary.json", tmp_path / "curves.npz")
@@ -398,5 +399,16 @@ def test_a_row_whose_objective_ranks_falling_first_is_marked(runs, tmp_path):
     assert "| PPO | `main` | γ = 0.9 | — |" in text
     assert "Rows whose objective ranks sitting or falling above the scripted stand-up" in text and "ARS `main`" in text
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert list(s["rows"]) == ["ppo/main", "ars/main"]  # learners in their order
+    assert list(PS.ordered_rows(s)) == ["ppo/main", "ars/main"]  # learners in their order
     assert s["verdict"]["learnable"] == ("yes" if any(r["stands"][0] for r in s["rows"].values()) else "undetermined")
+    # the main report's headline row: undetermined while no control stands, yes (and where) once one does
+    for stands in (False, True):
+        for r in s["rows"].values():
+            r["stands"] = [stands] * len(r["stands"])
+        s["verdict"] = PS.verdict(s)
+        (tmp_path / "s2.json").write_text(json.dumps(s))
+        row = PS.headline_row(tmp_path / "s2.json")
+        assert row.startswith("| humanoid: the humanoid as modelled is learnable (not a claim of the paper")
+        assert "trained control policies that stand: PPO `main` " in row and f"ARS `main` {int(stands)}/1" in row
+        assert ("**yes**: a control stands it up (PPO under `main`, ARS under `main`)" in row) == stands
+        assert ("**undetermined**" in row) == (not stands)

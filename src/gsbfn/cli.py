@@ -127,6 +127,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--behaviours", type=Path, default=None,
                     help="the humanoid's behaviours.json (gsbfn behaviours): what the main reading makes optimal")
     rp.add_argument("--ladder", type=Path, default=None, help="the ladder's summary.json: 'Is the learner sound?'")
+    rp.add_argument("--control", type=Path, default=None,
+                    help="the positive control's summary.json: the headline's row 'the humanoid as modelled is learnable'")
     rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
     bh = sub.add_parser("behaviours", help="the humanoid's returns of sitting, falling at once and the scripted stand-up")
     bh.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
@@ -476,7 +478,8 @@ def _dispatch(args) -> int:
                 raise UsageError(f"--variant {name}: not in sensitivity.variants ({', '.join(sorted(known))})")
         write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name,
                      baseline=args.baseline, variants={n: Path(p) for n, p in args.variant},
-                     behaviours=args.behaviours, ladder=args.ladder, notice=_notice(args.notice))
+                     behaviours=args.behaviours, ladder=args.ladder, notice=_notice(args.notice),
+                     control=args.control)
         return 0
     if args.command == "behaviours":
         from .pipeline.humanoid_map import write_behaviours

@@ -568,9 +568,10 @@ def claim_rows(lines: list[str]) -> list[list[str]]:
     return rows
 
 
-def headline(sections: list[tuple[str, list[str]]], ladder: Path | None) -> list[str]:
+def headline(sections: list[tuple[str, list[str]]], ladder: Path | None, control: Path | None = None) -> list[str]:
     """Every claim of the paper with its verdict, one table (the README shows the same table):
-    the rows of each task's claims table, and the ladder's claim about the state's dimension."""
+    the rows of each task's claims table, the ladder's claim about the state's dimension, and
+    whether the humanoid as modelled is learnable (the positive control's summary)."""
     L = [HEADLINE, "", "| claim of the paper | the paper | ours | verdict |", "|---|---|---|---|"]
     for task, lines in sections:
         for claim, paper, ours, diff, v in claim_rows(lines):
@@ -578,6 +579,10 @@ def headline(sections: list[tuple[str, list[str]]], ladder: Path | None) -> list
             L.append(f"| {task}: {claim} | {paper} | {ours} | {v} |")
     if ladder is not None:
         L.append(ladder_claim_row(ladder))
+    if control is not None:
+        from .positive_control.summary import headline_row
+
+        L.append(headline_row(control))
     return L + [""]
 
 
@@ -610,11 +615,12 @@ def _grid_count(cfg: dict) -> int:
 
 def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml",
                  baseline: Path | None = None, variants: dict | None = None, behaviours: Path | None = None,
-                 ladder: Path | None = None, notice: str = ""):
+                 ladder: Path | None = None, notice: str = "", control: Path | None = None):
     """paper_report/README.md. baseline: the grid runs' summary.json (the baseline section);
     variants: sensitivity variant name -> summary.json, for the ledger's measured effects;
     behaviours: the humanoid's behaviours.json (what the main reading makes optimal); ladder: the
-    ladder's summary.json (the section "Is the learner sound?"); notice: the stale-results notice
+    ladder's summary.json (the section "Is the learner sound?"); control: the positive control's
+    summary.json (the headline's learnability row); notice: the stale-results notice
     (pipeline/data.py), put first."""
     out = Path(out)
     fig_rel = os.path.relpath(Path(figures_dir), out.parent)
@@ -638,7 +644,7 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
         sections.append(("humanoid", humanoid_section(cfg, sums["humanoid"], fig_rel,
                                                       behaviours=None if behaviours is None else
                                                       json.loads(Path(behaviours).read_text()))))
-    L += headline(sections, ladder)
+    L += headline(sections, ladder, control)
     L += in_short(sums)
     if baseline is not None and "maze" in sums:
         g = json.loads(Path(baseline).read_text())["methods"]["grid"]

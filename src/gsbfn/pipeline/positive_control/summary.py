@@ -162,6 +162,12 @@ def _row_order(spec: dict) -> tuple:
     return (LEARNERS.index(spec["algorithm"]), spec["reading"])
 
 
+def ordered_rows(summary: dict) -> dict:
+    """The summary's rows in the pages' order (by learner, then reading): summary.json keeps its
+    keys sorted, which would put ARS first."""
+    return dict(sorted(summary["rows"].items(), key=lambda kv: _row_order(kv[1])))
+
+
 def optimal(row: dict) -> str | None:
     """The behaviour (sit, fall, stand) the row's learner's objective ranks first under its reading
     (None: no behaviours.json)."""
@@ -175,7 +181,7 @@ def verdict(summary: dict) -> dict:
     learner to a standing policy); `undetermined` when none does (only a reward-only optimizer
     that also fails would put it on the model). With the rows that stood, the rows where standing
     is what the objective ranks first, and the closest row (highest breast height in training)."""
-    R = summary["rows"]
+    R = ordered_rows(summary)
     stood = [n for n, r in R.items() if any(r["stands"])]
     stand_first = [n for n, r in R.items() if optimal(r) == "stand"]
     heights = {n: max((t["max_height"] for t in r["training"] if t["max_height"] is not None), default=None)
@@ -275,7 +281,7 @@ def in_short(s: dict) -> list[str]:
     """The page's bottom line, from the verdict: which controls stood where, and whose failure
     the GSBFN rows are."""
     v = s.get("verdict") or verdict(s)
-    R = s["rows"]
+    R = ordered_rows(s)
     lines = []
     if v["learnable"] == "yes":
         where = "; ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({sum(R[n]['stands'])}/{len(R[n]['stands'])})"
@@ -299,6 +305,25 @@ def in_short(s: dict) -> list[str]:
     return lines
 
 
+def headline_row(summary_path: str | Path) -> str:
+    """The main report's headline row "the humanoid as modelled is learnable", from the controls'
+    verdict: not a claim of the paper, but what its humanoid rows rest on (whose failure a GSBFN
+    0/20 is: the method's where a control stands, undetermined while none does)."""
+    s = json.loads(Path(summary_path).read_text())
+    v, R = s.get("verdict") or verdict(s), ordered_rows(s)
+    cells = "; ".join(f"{_label(r)} `{r['reading']}` {sum(r['stands'])}/{len(r['stands'])}" for r in R.values())
+    if v["learnable"] == "yes":
+        where = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}`" for n in v["stood"])
+        verdict_cell = (f"**yes**: a control stands it up ({where}), so the GSBFN learners' failure there is "
+                        "the method's")
+    else:
+        verdict_cell = ("**undetermined**: no control stands it up, so whose failure the humanoid rows are (the "
+                        "method's or the model's) is not settled")
+    return (f"| humanoid: the humanoid as modelled is learnable (not a claim of the paper: what its humanoid rows "
+            f"rest on; [positive_control.md](positive_control.md)) | the robot stood up | trained control policies "
+            f"that stand: {cells} | {verdict_cell} |")
+
+
 def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path | None = None,
                              figure: str | None = None, level: str = "##", note: str | None = None) -> str:
     """The positive control as a Markdown section (heading `level`): what was trained, the
@@ -308,7 +333,7 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
     main runs when their summary.json is given and exists; `figure`: a path (relative to the
     Markdown file) of figures/positive_control.png to show; `note`: a paragraph put first."""
     s = json.loads(Path(summary_path).read_text())
-    R = s["rows"]
+    R = ordered_rows(s)
     sub = level + "#"
     v = lambda pkg: ", ".join(s["versions"].get(pkg, [])) or "?"  # noqa: E731
     learners = sorted({r["learner"] for r in R.values()}, key=lambda k: ("ppo", "sac", "ars").index(k))
@@ -422,7 +447,7 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
     evaluation episode per seed; l_stand, the stage-ii height and l_down drawn across."""
     from ..figures.common import moving_average, plt, save
 
-    R = summary["rows"]
+    R = ordered_rows(summary)
     with np.load(curves_path) as z:
         curves = {k: z[k] for k in z.files}
     fig, axes = plt.subplots(len(R), 2, figsize=(9.0, 3.0 * len(R)), squeeze=False)

@@ -54,7 +54,10 @@ class Rollout:
         return float(np.sum(self.rewards))
 
     def discounted(self, gamma: float) -> float:
-        """sum_t gamma^t r(t) from the start of the trial (gamma per control step)."""
+        """sum_t gamma^t r(t) from the start of the trial (gamma per control step); gamma = 1 (ARS's
+        undiscounted objective) is the plain sum, to the bit, not a dot product rounded another way."""
+        if gamma == 1.0:
+            return self.undiscounted()
         return float(np.dot(gamma ** np.arange(self.steps), self.rewards))
 
 
