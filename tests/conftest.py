@@ -35,6 +35,20 @@ def snakemake(root, workdir, *args, timeout=900, env=None):
     return subprocess.run(cmd, capture_output=True, text=True, env=env or subprocess_env(), timeout=timeout)
 
 
+# Tests that read the small pipeline's run (or the one-node SLURM cluster, which compares with it).
+SHARED = {"small_run", "cluster"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Which tests run together under pytest-xdist (`--dist loadgroup`, in pyproject's addopts): every
+    test of the small run on one worker, so that the run is made once and no two Snakemake
+    processes ever work in its directory at once (the profile runs without Snakemake's lock); every
+    other test with the rest of its file, so that a module's fixture is made once."""
+    for item in items:
+        shared = SHARED & set(getattr(item, "fixturenames", ()))
+        item.add_marker(pytest.mark.xdist_group("small_run" if shared else item.path.name))
+
+
 @pytest.fixture(scope="session")
 def small_run(root, tmp_path_factory):
     """`snakemake -j2 --configfile configs/small.yaml` with the local executor (shared by the

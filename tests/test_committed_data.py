@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from conftest import snakemake, subprocess_env
 
 # A training rule's row in Snakemake's job stats.
@@ -39,6 +41,7 @@ def _status_block(readme: str) -> str:
     return readme[readme.index("<!-- status -->"):readme.index("<!-- /status -->")]
 
 
+@pytest.mark.slow  # the whole rebuild from data/: minutes
 def test_committed_figures_and_reports_are_rebuilt_from_committed_data(root, tmp_path):
     files = _tracked(root)
     copy = tmp_path / "clone"

@@ -185,6 +185,7 @@ def smoke(root, tmp_path_factory):
     return work, C.load(cfg), control
 
 
+@pytest.mark.slow  # the smoke ladder, with its MuJoCo rungs and PPO when their extras are there
 def test_the_smoke_ladder_writes_its_report_from_its_runs(smoke):
     work, cfg, control = smoke
     md = (work / "paper_report-small" / "ladder.md").read_text()

@@ -106,12 +106,18 @@ def test_every_rule_names_the_conda_env(root):
 
 
 def test_ci_runs_the_readme_test_command(root):
-    """CI runs the README's test command as a user would, then, with the extras, the tests that use
-    them (the positive control, the ladder with its MuJoCo rungs and PPO)."""
+    """CI runs the README's test command as a user would (the fast tier), then, with the extras, the
+    slow tier (`pytest -m slow`: the positive control, the ladder with its MuJoCo rungs and PPO, the
+    real SLURM, ...) and the ladder's fast tests that the extras enable."""
     ci = (root / ".ci" / "run").read_text().strip().splitlines()
     _, test_cmd = _readme_commands((root / "README.md").read_text())
     assert test_cmd in ci
     after = ci[ci.index(test_cmd) + 1:]
-    extras = [line for line in after if "pytest" in line]
-    assert extras and all("test_positive_control" in line and "test_ladder" in line for line in extras)
-    assert any("pip install -r requirements/ladder.txt" in line for line in after)
+    extras = [line for line in after if "pytest" in line and not line.lstrip().startswith("#")]
+    install = next(i for i, line in enumerate(after) if "pip install -r requirements/ladder.txt" in line)
+    assert extras and all(after.index(line) > install for line in extras)
+    assert any(line.split() == [".venv/bin/python", "-m", "pytest", "-m", "slow"] for line in extras)  # every file
+    assert any("test_ladder" in line and "test_external" in line for line in extras)
+    # the README's command runs the fast tier (pyproject's addopts), and the README says how to run the slow one
+    addopts = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]["addopts"]
+    assert "-m 'not slow'" in addopts and "pytest -m slow" in (root / "README.md").read_text()

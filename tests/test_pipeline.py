@@ -177,6 +177,7 @@ def test_bad_config_stops_the_workflow_with_the_key(root, tmp_path):
     assert proc.returncode != 0 and "maze.network.kappa" in proc.stdout + proc.stderr
 
 
+@pytest.mark.slow  # a second small run, killed and resumed
 def test_killed_workflow_resumes_to_the_same_results(root, small_run, tmp_path):
     """kill -9 the whole workflow mid-run, run `snakemake -j2` again (no cleanup, no flags):
     every result and figure equals those of the uninterrupted run."""
@@ -211,13 +212,14 @@ def test_killed_workflow_resumes_to_the_same_results(root, small_run, tmp_path):
 
 def test_slurm_profile_dry_runs_and_scales_by_config(root, tmp_path):
     proc = snakemake(root, tmp_path, "-n", "--profile", str(root / "profiles" / "slurm"),
-                     "--configfile", str(root / "configs" / "small.yaml"), "--config", "seeds=100")
+                     "--configfile", str(root / "configs" / "small.yaml"), "--config", "seeds=10")
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-3000:]
     counts = dict(line.split()[:2] for line in out.splitlines()
                   if line.startswith(("train ", "aggregate ", "train_variant ")))
-    assert counts["train"] == "500"  # 100 seeds x (2 methods x 2 tasks + the maze's fixed grid)
-    assert counts["train_variant"] == "1200"  # the report's 6 maze variants x 2 methods x 100 seeds
+    # (10 seeds rather than the small configuration's 2: the plan scales; 100 cost 6x the time to plan)
+    assert counts["train"] == "50"  # 10 seeds x (2 methods x 2 tasks + the maze's fixed grid)
+    assert counts["train_variant"] == "120"  # the report's 6 maze variants x 2 methods x 10 seeds
     assert "runtime=" in out and "mem_mb=1000" in out
 
 

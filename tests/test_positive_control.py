@@ -28,6 +28,9 @@ from gsbfn.pipeline.positive_control import spec as S  # noqa: E402
 from gsbfn.pipeline.positive_control import summary as PS  # noqa: E402
 from gsbfn.tasks.humanoid.env import trial_stage  # noqa: E402
 
+# The slow tier (pytest -m slow): PPO trainings, killed and resumed, beside each other.
+pytestmark = pytest.mark.slow
+
 OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "model.zip", "vecnormalize.pkl", "run.json")
 COMPARED = ("episodes.csv", "evaluation.json", "evaluation.npz")
 # Tiny budgets: 1024 env steps, checkpoints every 256; one env (exact resume) and two (the default's path).

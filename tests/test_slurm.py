@@ -19,6 +19,9 @@ import yaml
 
 from conftest import gsbfn_cmd, snakemake, subprocess_env
 
+# The slow tier (pytest -m slow): a real cluster, its daemons and several small runs through it.
+pytestmark = pytest.mark.slow
+
 STATE = "/tmp/gsbfn-slurm-tests"
 FIGS = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a", "fig8_standup", "fig9_model",
         "fig10_stages", "fig11_bases", "baseline")
@@ -149,14 +152,19 @@ def test_a_job_killed_at_its_time_limit_resumes_from_its_checkpoint(root, cluste
     assert [j["state"] for j in killed] == ["TIMEOUT"], killed
     assert (tmp_path / "r" / "maze" / "ae" / "seed1" / "checkpoint.pkl").exists()
     assert not (tmp_path / target).exists()
+    # The uninterrupted run, with the configuration the workflow wrote, beside the resumed one (the
+    # cluster's job takes one core of the two).
+    ref = tmp_path / "uninterrupted"
+    uninterrupted = subprocess.Popen(gsbfn_cmd() + ["train", "--task", "maze", "--method", "ae", "--seed", "1",
+                                                    "--config", str(tmp_path / "r" / "maze" / "config.yaml"),
+                                                    "--out", str(ref), "--quiet", "--no-record"],
+                                     env=subprocess_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     proc = snakemake(root, tmp_path, target, *profile, "--configfile", str(cfg), env=cluster, timeout=2400)
+    _, err = uninterrupted.communicate(timeout=1200)
+    assert uninterrupted.returncode == 0, err[-3000:]
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
     run = json.loads((tmp_path / target).read_text())
     assert run["resumed_from_trial"] and run["resumed_from_trial"] % 20 == 0
-    ref = tmp_path / "uninterrupted"
-    subprocess.run(gsbfn_cmd() + ["train", "--task", "maze", "--method", "ae", "--seed", "1", "--config",
-                                  str(tmp_path / "r" / "maze" / "config.yaml"), "--out", str(ref), "--quiet",
-                                  "--no-record"], check=True, env=subprocess_env(), timeout=1200)
     for f in SAME:
         assert (tmp_path / "r" / "maze" / "ae" / "seed1" / f).read_bytes() == (ref / f).read_bytes(), f
 
