@@ -35,25 +35,74 @@ def snakemake(root, workdir, *args, timeout=900, env=None):
     return subprocess.run(cmd, capture_output=True, text=True, env=env or subprocess_env(), timeout=timeout)
 
 
-# Tests that read the small pipeline's run (or the one-node SLURM cluster, which compares with it).
-SHARED = {"small_run", "cluster"}
+# pytest-xdist's groups (`--dist loadgroup`, pyproject's addopts), in the order they are handed out.
+FIRST = ("small_run", "slurm")
+
+
+def _group(item) -> str:
+    names = set(getattr(item, "fixturenames", ()))
+    if "small_run" in names:
+        return "small_run"
+    if "cluster" in names:
+        return "slurm"
+    return item.path.name
 
 
 def pytest_collection_modifyitems(config, items):
-    """Which tests run together under pytest-xdist (`--dist loadgroup`, in pyproject's addopts): every
-    test of the small run on one worker, so that the run is made once and no two Snakemake
-    processes ever work in its directory at once (the profile runs without Snakemake's lock); every
-    other test with the rest of its file, so that a module's fixture is made once."""
+    """Which tests run together under pytest-xdist: every test that works in the small run's own
+    directory (`small_run`) on one worker, so that no two Snakemake processes ever run there at
+    once (the profile runs without Snakemake's lock); the tests of the one-node SLURM cluster on
+    one worker (it is started once, for the module); every other test with the rest of its file,
+    so that a module's fixture is made once. The small run's group is handed out first (it is the
+    longest), then the cluster's, then the files in their order (`--no-loadscope-reorder`)."""
     for item in items:
-        shared = SHARED & set(getattr(item, "fixturenames", ()))
-        item.add_marker(pytest.mark.xdist_group("small_run" if shared else item.path.name))
+        item.add_marker(pytest.mark.xdist_group(_group(item)))
+    order = {g: i for i, g in enumerate(FIRST)}
+    items.sort(key=lambda item: order.get(_group(item), len(FIRST)))
+
+
+def _shared_dir(tmp_path_factory) -> Path:
+    """A directory every worker of this session sees: the parent of the workers' own base
+    directories under pytest-xdist, pytest's base directory without it."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
 
 
 @pytest.fixture(scope="session")
-def small_run(root, tmp_path_factory):
-    """`snakemake -j2 --configfile configs/small.yaml` with the local executor (shared by the
-    pipeline's tests and the SLURM profile's, which compares its results with these)."""
-    work = tmp_path_factory.mktemp("pipeline")
-    proc = snakemake(root, work, "-j2", "--configfile", str(root / "configs" / "small.yaml"))
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return work
+def _small_run_made(root, tmp_path_factory):
+    """`snakemake -j2 --configfile configs/small.yaml` with the local executor, made once per test
+    session whichever worker asks first (the others wait on a lock), and a copy of what it made
+    (without .snakemake/), taken before any test ran Snakemake in the run's directory again."""
+    import fcntl
+    import shutil
+
+    shared = _shared_dir(tmp_path_factory)
+    work, copy, failed = shared / "small-run", shared / "small-run-copy", shared / "small-run.failed"
+    with open(shared / "small-run.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # (released when the file is closed)
+        assert not failed.exists(), failed.read_text()
+        if not copy.exists():
+            work.mkdir(exist_ok=True)
+            proc = snakemake(root, work, "-j2", "--configfile", str(root / "configs" / "small.yaml"))
+            if proc.returncode != 0:
+                failed.write_text(f"the small run failed (in another worker): {proc.stderr[-3000:]}")
+            assert proc.returncode == 0, proc.stderr[-3000:]
+            partial = shared / "small-run-copy.partial"
+            shutil.copytree(work, partial, ignore=shutil.ignore_patterns(".snakemake"))
+            partial.rename(copy)
+    return work, copy
+
+
+@pytest.fixture(scope="session")
+def small_run(_small_run_made):
+    """The small run's own directory, for the tests that run Snakemake in it again (a no-op rerun,
+    more targets): they share one xdist worker (pytest_collection_modifyitems above)."""
+    return _small_run_made[0]
+
+
+@pytest.fixture(scope="session")
+def small_run_copy(_small_run_made):
+    """The copy of the small run's outputs, for the tests that only read them (the rebuilds from its
+    data, SLURM's comparison, the killed workflow's): they may run on any worker, beside the tests
+    that rerun Snakemake in the run's own directory."""
+    return _small_run_made[1]

@@ -7,7 +7,7 @@ import subprocess
 import pytest
 import yaml
 
-from conftest import snakemake, subprocess_env  # (the small run, small_run, is conftest's: SLURM's tests share it)
+from conftest import snakemake, subprocess_env  # (the small run, small_run and its copy small_run_copy, is conftest's)
 
 FIGS = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a",
         "fig8_standup", "fig9_model", "fig10_stages", "fig11_bases")
@@ -110,16 +110,17 @@ def test_figures_and_report_without_results_are_rebuilt(root, small_run, tmp_pat
         assert f"rule {rule}:" in out, rule
 
 
-def _fresh_clone_with_data(small_run, tmp_path):
+def _fresh_clone_with_data(small_run_copy, tmp_path):
     """The small run's committed part alone, as a fresh clone holds it: data, figures and reports,
     no results/ and no .snakemake/ (and no directory time stamps, which git does not keep)."""
     clone = tmp_path / "clone"
     for d in ("data-small", "figures-small", "paper_report-small"):
-        shutil.copytree(small_run / d, clone / d, ignore=shutil.ignore_patterns(".snakemake_timestamp"))
+        shutil.copytree(small_run_copy / d, clone / d, ignore=shutil.ignore_patterns(".snakemake_timestamp"))
     return clone
 
 
-def test_paper_rebuilds_every_figure_and_report_from_data_alone(root, small_run, tmp_path):
+def test_paper_rebuilds_every_figure_and_report_from_data_alone(root, small_run_copy, tmp_path):
+    small_run = small_run_copy  # (what the run made, copied before any test reran Snakemake in it)
     clone = _fresh_clone_with_data(small_run, tmp_path)
     proc = snakemake(root, clone, "-j2", "paper", "--configfile", str(root / "configs" / "small.yaml"))
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -134,7 +135,8 @@ def test_paper_rebuilds_every_figure_and_report_from_data_alone(root, small_run,
     assert not any(n.read_text() for n in notices)  # the data's fingerprints hold
 
 
-def test_a_moved_fingerprint_makes_every_rebuilt_report_say_so(root, small_run, tmp_path):
+def test_a_moved_fingerprint_makes_every_rebuilt_report_say_so(root, small_run_copy, tmp_path):
+    small_run = small_run_copy
     clone = _fresh_clone_with_data(small_run, tmp_path)
     fp = clone / "data-small" / "fingerprints" / "maze.json"
     made = json.loads(fp.read_text())
@@ -178,9 +180,10 @@ def test_bad_config_stops_the_workflow_with_the_key(root, tmp_path):
 
 
 @pytest.mark.slow  # a second small run, killed and resumed
-def test_killed_workflow_resumes_to_the_same_results(root, small_run, tmp_path):
+def test_killed_workflow_resumes_to_the_same_results(root, small_run_copy, tmp_path):
     """kill -9 the whole workflow mid-run, run `snakemake -j2` again (no cleanup, no flags):
     every result and figure equals those of the uninterrupted run."""
+    small_run = small_run_copy
     import os
     import signal
     import time
@@ -239,8 +242,10 @@ def test_sensitivity_target_plans_every_variant(root, tmp_path):
     assert counts == {"train_variant": "28", "aggregate_variant": "7"}  # 7 variants x 2 methods x 2 seeds
 
 
-def test_sensitivity_table_from_summaries(small_run, tmp_path):
+def test_sensitivity_table_from_summaries(small_run_copy, tmp_path):
     from gsbfn.pipeline.sensitivity import write_sensitivity
+
+    small_run = small_run_copy
 
     maze = small_run / "results-small" / "maze" / "summary.json"
     md, png = tmp_path / "report" / "sensitivity.md", tmp_path / "figs" / "sensitivity.png"
@@ -267,9 +272,11 @@ def test_claim_map_plans_ae_only_cells(root, tmp_path):
     assert "seed3" not in out
 
 
-def test_claim_map_table_from_summaries(small_run, tmp_path):
+def test_claim_map_table_from_summaries(small_run_copy, tmp_path):
     from gsbfn.core import config as C
     from gsbfn.pipeline.sensitivity import write_claim_map
+
+    small_run = small_run_copy
 
     maps = C.claim_maps(C.resolve({}))
     maze = small_run / "results-small" / "maze" / "summary.json"

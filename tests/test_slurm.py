@@ -88,14 +88,14 @@ def _now(env) -> str:
 
 
 @pytest.fixture(scope="module")
-def both(root, cluster, small_run, tmp_path_factory):
-    """The small configuration with the local executor (conftest's small_run) and through the SLURM profile."""
+def both(root, cluster, small_run_copy, tmp_path_factory):
+    """The small configuration with the local executor (conftest's small run, its copy) and through the SLURM profile."""
     remote = tmp_path_factory.mktemp("slurm")
     since = _now(cluster)
     proc = snakemake(root, remote, "--profile", str(root / "profiles" / "slurm"), *QUICK_POLL, "--configfile",
                      str(root / "configs" / "small.yaml"), env=cluster, timeout=2400)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
-    return small_run, remote, sacct_jobs(cluster, since)
+    return small_run_copy, remote, sacct_jobs(cluster, since)
 
 
 def test_every_training_job_ran_in_slurm_and_the_figures_are_the_local_ones(both):
