@@ -83,7 +83,13 @@ def _small_run_made(root, tmp_path_factory):
         assert not failed.exists(), failed.read_text()
         if not copy.exists():
             work.mkdir(exist_ok=True)
-            proc = snakemake(root, work, "-j2", "--configfile", str(root / "configs" / "small.yaml"))
+            try:
+                # (about 2 minutes on 2 idle cores; the time-out leaves room for a machine loaded many times over)
+                proc = snakemake(root, work, "-j2", "--configfile", str(root / "configs" / "small.yaml"),
+                                 timeout=1800)
+            except BaseException as e:  # (a timeout: the other worker is not to start it again)
+                failed.write_text(f"the small run failed (in another worker): {e!r}")
+                raise
             if proc.returncode != 0:
                 failed.write_text(f"the small run failed (in another worker): {proc.stderr[-3000:]}")
             assert proc.returncode == 0, proc.stderr[-3000:]
