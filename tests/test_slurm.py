@@ -89,7 +89,7 @@ def _now(env) -> str:
 
 @pytest.fixture(scope="module")
 def both(root, cluster, small_run_copy, tmp_path_factory):
-    """The small configuration with the local executor (conftest's small run, its copy) and through the SLURM profile."""
+    """The small configuration with the local executor (conftest's small run, its copy) and through SLURM."""
     remote = tmp_path_factory.mktemp("slurm")
     since = _now(cluster)
     proc = snakemake(root, remote, "--profile", str(root / "profiles" / "slurm"), *QUICK_POLL, "--configfile",
