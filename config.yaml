@@ -175,8 +175,8 @@ claim_map:           # `snakemake -j2 claim_map`: AE-GSBFN over grids of two par
       rows: {key: network.eps_max, values: [2.5, 5.0, 20.0]}
       cols: {key: env.wall_contact, values: [stop, slide]}
 
-positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[control]'): PPO, SAC, ARS on the same humanoid env
-  env_steps: {ppo: 1000000, sac: 500000, ars: 2000000}  # control steps per run (a 3000-trial GSBFN run takes about 0.6 M)
+positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[control]'): PPO, SAC, ARS on the same humanoid env, and CMA-ES open loop
+  env_steps: {ppo: 1000000, sac: 500000, ars: 2000000, cma: 1200000}  # control steps per run (a 3000-trial GSBFN run takes about 0.6 M)
   checkpoint_every: 50000  # env steps; a killed run resumes there
   gamma: reading           # PPO's and SAC's discount: the reading's own per control step (0.9 under main), or a number
   ppo:                     # SB3 2.9's defaults, except the two normalizations (see the schema)
@@ -217,19 +217,23 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     zero_policy: true
     alive_bonus_offset: 0.0
     normalize_observation: true
+  cma:                     # the reward-only check: CMA-ES over 5 joint-angle keyframes per joint (open loop), from sitting
+    source: "cma's defaults (its popsize rule gives 12 for 15 parameters), sigma0 0.5 rad"
+    keyframes: 5
+    horizon_s: 2.5         # the last keyframe; the plan holds still after it (the scripted stand-up is up by 1.9 s)
+    popsize: 12
+    sigma0: 0.5            # rad on every joint-angle offset
   readings:
     - {name: main, about: "the faithful reading: config.yaml's humanoid section as it is", set: {}}
-    - {name: main-gamma-0-99, about: "main with gamma 0.99 per step", set: {}, gamma: 0.99}
-    - {name: rate-gl-s-dmax, about: "the map's rate reading", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
-  runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows
+    - {name: main-gamma-0-99, about: "main's env and rewards; PPO's and SAC's gamma 0.99 per control step (a 1-s horizon, a practitioner's choice) instead of the reading's 0.9", set: {}, gamma: 0.99}
+    - {name: rate-gl-s-dmax, about: "the humanoid map's rate reading: Eq. (17)'s running term a rate per second, gamma and lambda per second, delta_max 0.005; standing is first discounted and undiscounted", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
+  runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows (SAC and ARS under main: not yet run)
     - {learner: ppo, reading: main, seeds: 3}
     - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
     - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
-    - {learner: sac, reading: main, seeds: 1}
-    - {learner: sac, reading: main-gamma-0-99, seeds: 1}
-    - {learner: sac, reading: rate-gl-s-dmax, seeds: 1}
-    - {learner: ars, reading: main, seeds: 1}
     - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
+    - {learner: cma, reading: main, seeds: 1}
+    - {learner: cma, reading: rate-gl-s-dmax, seeds: 1}
 
 ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbfn train --env ID`: GSBFN on Gymnasium tasks
   learner:           # one rule for a task the paper never saw (see the schema): s(t) = the observation,

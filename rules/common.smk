@@ -182,8 +182,9 @@ PC_RUNS = pc_spec.runs(config)  # (learner, reading, seeds) of positive_control.
 PC_GROUPS = [f"{learner}/{reading}" for learner, reading, _ in PC_RUNS]
 # Seconds of one env step of a training job, per learner: PPO 4.1 ms measured over 20k steps on the
 # 2-core machine while other jobs held it; SAC (a gradient step per env step) about 15 ms there; ARS
-# (no gradient step) as PPO. The SLURM profile asks for 3x that, plus 10 min.
-PC_STEP_SECONDS = {"ppo": 0.005, "sac": 0.02, "ars": 0.005}
+# (no gradient step) as PPO; the open-loop search (cma: the env alone) as ARS. The SLURM profile asks
+# for 3x that, plus 10 min.
+PC_STEP_SECONDS = {"ppo": 0.005, "sac": 0.02, "ars": 0.005, "cma": 0.005}
 
 
 def get_pc_run_dirs():
@@ -196,10 +197,11 @@ def get_pc_group_items(learner, reading):
     return [f"{PC}/{learner}/{reading}/seed{s}" for s in seeds] + [f"{PC}/{learner}/{reading}/behaviours.json"]
 
 
-def get_pc_runtime(wildcards):
+def get_pc_runtime(wildcards, learner=None):
     """Minutes a positive-control training job may run (SLURM `runtime`)."""
-    steps = pc_spec.env_steps(config, wildcards.learner)
-    return int(10 + 3 * PC_STEP_SECONDS[wildcards.learner] * steps / 60)
+    learner = learner or wildcards.learner
+    steps = pc_spec.env_steps(config, learner)
+    return int(10 + 3 * PC_STEP_SECONDS[learner] * steps / 60)
 
 
 # The ladder (rules/ladder.smk): Gymnasium tasks of rising state dimension.

@@ -1,7 +1,8 @@
 # `snakemake -j2 positive_control`: the humanoid's positive control (src/gsbfn/pipeline/positive_control/):
-# PPO and SAC (Stable-Baselines3) and ARS (sb3-contrib) on the GSBFN runs' own environment, one job
-# per (learner, reading, seed) of config["positive_control"]["runs"], what each reading makes optimal
-# for each learner, then the aggregate and the report. Not part of `snakemake -j2`: it needs the
+# PPO and SAC (Stable-Baselines3) and ARS (sb3-contrib) on the GSBFN runs' own environment, and the
+# open-loop CMA-ES search of the reward alone (cma), one job per (learner, reading, seed) of
+# config["positive_control"]["runs"], what each reading makes optimal for each learner, then the
+# aggregate and the report. Not part of `snakemake -j2`: it needs the
 # optional `control` extra (pip install -e '.[control]'), which the training jobs check.
 localrules:
     positive_control_config,
@@ -9,7 +10,7 @@ localrules:
 
 wildcard_constraints:
     reading=r"[a-z0-9][a-z0-9-]*",
-    learner=r"ppo|sac|ars",
+    learner=r"ppo|sac|ars|cma",
 
 
 rule positive_control_config:
@@ -42,6 +43,8 @@ rule positive_control_behaviours:
 
 
 rule positive_control_train:
+    wildcard_constraints:
+        learner=r"ppo|sac|ars",
     input:
         config=ancient(f"{PC}/{{learner}}/{{reading}}/config.yaml"),  # (see config_sha256)
     output:
@@ -64,6 +67,33 @@ rule positive_control_train:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn positive-control train --learner {wildcards.learner} --reading {wildcards.reading}"
+        " --seed {wildcards.seed} --config {input.config} --out $(dirname {output.run}) > {log} 2>&1"
+
+
+rule positive_control_open_loop:
+    # The reward-only check: CMA-ES over an open-loop plan (no policy, so no model.zip: plan.json).
+    input:
+        config=ancient(f"{PC}/cma/{{reading}}/config.yaml"),  # (see config_sha256)
+    output:
+        episodes=f"{PC}/cma/{{reading}}/seed{{seed}}/episodes.csv",
+        evaluation=f"{PC}/cma/{{reading}}/seed{{seed}}/evaluation.json",
+        trajectory=f"{PC}/cma/{{reading}}/seed{{seed}}/evaluation.npz",
+        plan=f"{PC}/cma/{{reading}}/seed{{seed}}/plan.json",
+        run=f"{PC}/cma/{{reading}}/seed{{seed}}/run.json",
+    params:
+        config_sha256=lambda w: config_sha256(pc_spec.run_config(config, w.reading, "cma")),
+    threads: 1
+    resources:
+        runtime=lambda w: get_pc_runtime(w, learner="cma"),
+        mem_mb=1000,
+    log:
+        f"{RESULTS}/logs/positive_control/cma_{{reading}}_seed{{seed}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/positive_control/cma_{{reading}}_seed{{seed}}.tsv"
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn positive-control train --learner cma --reading {wildcards.reading}"
         " --seed {wildcards.seed} --config {input.config} --out $(dirname {output.run}) > {log} 2>&1"
 
 

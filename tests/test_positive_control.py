@@ -1,6 +1,6 @@
-"""The humanoid's positive control (PPO, SAC and ARS on the same env) for real, at a tiny budget: the
-files' contents, determinism, resume after kill -9 of each learner, what a reading makes optimal,
-the aggregate and report, bad input.
+"""The humanoid's positive control (PPO, SAC and ARS on the same env, and the open-loop CMA-ES search) for
+real, at a tiny budget: the files' contents, determinism, resume after kill -9 of each learner, what a
+reading makes optimal, the aggregate and report, bad input.
 
 Needs the optional `control` extra (stable-baselines3, torch); skipped without it."""
 
@@ -326,7 +326,9 @@ def test_readings_and_discount():
 
 
 def test_workflow_target_plans_one_job_per_seed_and_stays_out_of_rule_all(root, tmp_path):
-    cfg_path = _write(tmp_path / "c.yaml", ONE_ENV)
+    one_row = {"positive_control": {**ONE_ENV["positive_control"], "runs": [{"learner": "ppo", "reading": "main",
+                                                                             "seeds": 3}]}}
+    cfg_path = _write(tmp_path / "c.yaml", one_row)
     base = ["snakemake", "-s", str(root / "Snakefile"), "-d", str(tmp_path), "-n"]
     conf = ["--configfile", str(cfg_path)]  # (last: it takes every argument after it)
     proc = subprocess.run(base + ["positive_control"] + conf, env=subprocess_env(), capture_output=True, text=True,
@@ -412,3 +414,84 @@ def test_a_row_whose_objective_ranks_falling_first_is_marked(runs, tmp_path):
         assert "trained control policies that stand: PPO `main` " in row and f"ARS `main` {int(stands)}/1" in row
         assert ("**yes**: a control stands it up (PPO under `main`, ARS under `main`)" in row) == stands
         assert ("**undetermined**" in row) == (not stands)
+
+
+# The open-loop search at a tiny budget: 4 plans of 2 keyframes per generation, a checkpoint in each.
+OPEN_LOOP = {"positive_control": {"env_steps": {"ppo": 1024, "sac": 1500, "ars": 6000, "cma": 6000},
+                                  "checkpoint_every": 1000,
+                                  "cma": {"keyframes": 2, "horizon_s": 1.0, "popsize": 4, "sigma0": 0.5},
+                                  "runs": [{"learner": "cma", "reading": "main"}]}}
+
+
+@pytest.fixture(scope="module")
+def open_loop(tmp_path_factory):
+    """The CMA-ES search, seed 1: uninterrupted, and killed after a checkpoint and resumed."""
+    pytest.importorskip("cma", reason="the open-loop search needs the 'control' extra: pip install -e '.[control]'")
+    d = tmp_path_factory.mktemp("pc_open_loop")
+    cfg = _write(d / "open_loop.yaml", OPEN_LOOP)
+    proc = subprocess.run(_train_cmd(cfg, d / "cma", learner="cma"), env=subprocess_env(), capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    _kill_after_checkpoint_and_resume(_train_cmd(cfg, d / "cma-k", learner="cma"), d / "cma-k")
+    return d
+
+
+def test_open_loop_search_keeps_its_best_plan_and_resumes_to_the_same_files(open_loop):
+    run = json.loads((open_loop / "cma" / "run.json").read_text())
+    cfg = C.resolve(OPEN_LOOP)
+    assert run["algorithm"] == "cma" and run["spec"]["cma"] == S.hyper_parameters(cfg, "cma")
+    assert run["spec"]["gamma"] == 1.0 and run["spec"]["gamma_from"] == S.UNDISCOUNTED
+    assert run["env_steps"] >= 6000 and run["generations"] >= 2
+    rows = read_trials_csv(open_loop / "cma" / "episodes.csv")
+    assert run["episodes"] == len(rows["episode"]) == 4 * run["generations"]  # every plan tried is an episode
+    assert int(rows["env_steps"][-1]) == run["env_steps"]
+    ev = json.loads((open_loop / "cma" / "evaluation.json").read_text())
+    # the best plan's trial, simulated again, is the best trial of the search (the env is deterministic)
+    assert ev == run["evaluation"] and ev["return"] == float(np.max(rows["return"]))
+    plan = json.loads((open_loop / "cma" / "plan.json").read_text())
+    assert plan["times_s"] == [0.5, 1.0] and np.array(plan["offsets_rad"]).shape == (2, 3)
+    resumed = json.loads((open_loop / "cma-k" / "run.json").read_text())
+    assert resumed["resumed_from_env_step"] is not None and resumed["generations"] == run["generations"]
+    for name in COMPARED + ("plan.json",):
+        assert (open_loop / "cma-k" / name).read_bytes() == (open_loop / "cma" / name).read_bytes(), name
+
+
+def test_open_loop_plan_is_the_keyframe_path_held_after_the_horizon():
+    from gsbfn.pipeline.positive_control.open_loop import plan_actions
+
+    p = RS.humanoid_params(C.resolve({})["humanoid"])
+    hyper = {"keyframes": 2, "horizon_s": 1.0}
+    assert not plan_actions(np.zeros(6), p, hyper).any()  # all offsets 0: sitting still
+    x = np.array([0.1, -0.2, 0.05, 0.3, -0.4, 0.0])
+    u = plan_actions(x, p, hyper)
+    assert u.shape == (int(round(p.t_total / p.dt)), 3)
+    np.testing.assert_allclose(u[:50].sum(axis=0), x[:3], atol=1e-12)  # the first keyframe at 0.5 s
+    np.testing.assert_allclose(u.sum(axis=0), x[3:], atol=1e-12)  # the last at 1 s, then held
+    assert not u[100:].any()
+    big = plan_actions(np.array([0, 0, 0, 30.0, 0, 0]), p, hyper)  # 0.6 rad per control step: clipped to u_max
+    assert np.abs(big).max() == p.u_max and big[:, 0].sum() < 30.0
+
+
+def test_open_loop_row_says_whether_the_reward_alone_stands_it_up(open_loop, runs, tmp_path):
+    """A search that stands makes the task solvable (the learners' failure theirs); one that does
+    not, with no learner standing, leans the verdict to the model."""
+    group = tmp_path / "cma" / "main"
+    group.mkdir(parents=True)
+    (group / "seed1").symlink_to(open_loop / "cma")
+    PS.aggregate([group / "seed1", runs / "c"], tmp_path / "summary.json", tmp_path / "curves.npz")
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert list(PS.ordered_rows(s)) == ["ppo/main", "cma/main"]
+    text = PS.positive_control_section(tmp_path / "summary.json")
+    assert "| CMA-ES open loop | `main` | undiscounted |" in text and "The open-loop search (CMA-ES open loop" in text
+    for cma_stands in (False, True):
+        for name, r in s["rows"].items():
+            r["stands"] = [cma_stands if name == "cma/main" else False] * len(r["stands"])
+        s["verdict"] = PS.verdict(s)
+        assert s["verdict"]["learnable"] == "undetermined"  # the search is no learner
+        assert s["verdict"]["solvable"] == ("yes" if cma_stands else "no")
+        (tmp_path / "s2.json").write_text(json.dumps(s))
+        row = PS.headline_row(tmp_path / "s2.json")
+        assert ("**solvable, not shown learnable**" in row) == cma_stands
+        assert ("**undetermined, leaning to the model**" in row) == (not cma_stands)
+        short = " ".join(PS.in_short(s))
+        assert ("the task is solvable as modelled" in short) == cma_stands

@@ -5,9 +5,9 @@
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
-  gsbfn positive-control train --reading NAME --seed N --out DIR [--learner ppo|sac|ars] [--config FILE] [--env-steps N]
+  gsbfn positive-control train --reading NAME --seed N --out DIR [--learner ppo|sac|ars|cma] [--config FILE] [--env-steps N]
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--learner ppo|sac|ars] [--config FILE]
-  gsbfn positive-control behaviours --reading NAME --out FILE [--learner ppo|sac|ars] [--config FILE]
+  gsbfn positive-control behaviours --reading NAME --out FILE [--learner ppo|sac|ars|cma] [--config FILE]
   gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE] [--note TEXT]
   gsbfn ladder select --runs DIR... --out-config FILE --out-table FILE
@@ -216,10 +216,12 @@ def _page_parser(subparsers, name: str, help_text: str):
 def _add_positive_control(sub):
     """`gsbfn positive-control ...`: PPO, SAC and ARS on the humanoid (positive_control in config.yaml)."""
     LEARNERS = C.CONTROL_LEARNERS
-    pc = sub.add_parser("positive-control", help="the humanoid's positive control: PPO, SAC, ARS on the same env")
+    pc = sub.add_parser("positive-control", help="the humanoid's positive control: PPO, SAC, ARS on the same env, "
+                                                  "and an open-loop CMA-ES search of the reward alone (cma)")
     pcs = pc.add_subparsers(dest="pc_command", required=True)
     t = pcs.add_parser("train", help="train one (learner, reading, seed) run (needs the 'control' extra)")
-    t.add_argument("--learner", choices=LEARNERS, default="ppo", help="the control learner (default: ppo)")
+    t.add_argument("--learner", choices=LEARNERS, default="ppo",
+                   help="the control learner (default: ppo; cma: the open-loop search, which needs only cma)")
     t.add_argument("--reading", required=True, help="a name in positive_control.readings")
     t.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
     t.add_argument("--out", required=True, type=Path, help="run directory to write")
@@ -260,7 +262,10 @@ def _positive_control(args) -> int:
         spec = PC.run_spec(cfg, args.reading, args.seed, args.learner)
         _writable_dir(args.out)
         PC.require_control_extra(args.learner)
-        from .pipeline.positive_control.train import train_control
+        if args.learner == "cma":  # the open-loop search of the reward alone: no policy, no torch
+            from .pipeline.positive_control.open_loop import train_open_loop as train_control
+        else:
+            from .pipeline.positive_control.train import train_control
 
         run = train_control(spec, args.out, progress=None if args.quiet else sys.stderr)
         ev = run["evaluation"]
@@ -271,6 +276,8 @@ def _positive_control(args) -> int:
     if args.pc_command == "snapshot":
         if args.out.resolve() == args.run.resolve():
             raise UsageError(f"--out {args.out}: must not be the run's own directory")
+        if args.learner == "cma":
+            raise UsageError("--learner cma: the open-loop search has no policy to snapshot (its run is short)")
         cfg = C.load(args.config)
         spec = PC.run_spec(cfg, args.reading, args.seed, args.learner)
         _writable_dir(args.out)

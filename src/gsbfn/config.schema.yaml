@@ -555,7 +555,9 @@ properties:
       `control` extra: pip install -e '.[control]'): well-kept deep-RL and random-search learners
       (PPO and SAC from Stable-Baselines3, ARS from sb3-contrib) trained on the very same stand-up
       environment as the GSBFN learner, under the readings below, so that "the task is unlearnable
-      as modelled" can be told from "GSBFN cannot learn it". Not part of the default `snakemake -j2`.
+      as modelled" can be told from "GSBFN cannot learn it"; and a check that learns no policy, an
+      open-loop CMA-ES search of the reward alone (`cma`, needs only the cma package). Not part of
+      the default `snakemake -j2`.
     type: object
     additionalProperties: false
     default: {}
@@ -566,7 +568,9 @@ properties:
           per learner. PPO trains in whole rollouts of ppo.n_envs x ppo.n_steps and ARS in whole
           iterations of 2 x ars.n_delta episodes, so a run takes the next whole one (PPO:
           1,000,000 -> 1,001,472). A 3000-trial GSBFN run of the main configuration takes about
-          0.6 million.
+          0.6 million. The open-loop search (cma) tries whole plans, popsize per generation, and
+          stops at the end of the generation that reaches its budget; a runs entry of cma needs
+          its budget here (one number, or the key cma).
         oneOf:
           - {type: integer, minimum: 1}
           - type: object
@@ -576,7 +580,8 @@ properties:
               ppo: {type: integer, minimum: 1}
               sac: {type: integer, minimum: 1}
               ars: {type: integer, minimum: 1}
-        default: {ppo: 1000000, sac: 500000, ars: 2000000}
+              cma: {type: integer, minimum: 1}
+        default: {ppo: 1000000, sac: 500000, ars: 2000000, cma: 1200000}
       checkpoint_every:
         description: >
           Save the run's whole state every this many env steps (PPO, SAC: at the start of the next
@@ -696,6 +701,23 @@ properties:
           zero_policy: {description: Start from all weights zero., type: boolean, default: true}
           alive_bonus_offset: {description: Added to every step's reward in the search (not to the logged returns)., type: number, default: 0.0}
           normalize_observation: {description: "Observations normalized by running statistics (VecNormalize, clipped at 10), as the zoo does.", type: boolean, default: true}
+      cma:
+        description: >
+          The reward-only check (pipeline/positive_control/open_loop.py): CMA-ES (the cma package)
+          over an open-loop plan, `keyframes` joint-angle offsets of hip, knee and ankle from the
+          sitting posture at evenly spaced times up to `horizon_s`, linear in between and held
+          after; each action is the path's increment over a control step, clipped to u_max. It
+          maximizes the reading's undiscounted return from the sitting start; it starts from
+          sitting (all offsets 0) and knows nothing of the scripted stand-up.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          source: {description: Where the values come from., type: string, default: "cma's defaults (its popsize rule gives 12 for 15 parameters), sigma0 0.5 rad"}
+          keyframes: {description: Keyframes per joint (3 x keyframes parameters)., type: integer, minimum: 1, default: 5}
+          horizon_s: {description: "Time of the last keyframe [s]: the plan holds still after it.", type: number, exclusiveMinimum: 0, default: 2.5}
+          popsize: {description: Plans tried per generation., type: integer, minimum: 2, default: 12}
+          sigma0: {description: "The search's initial step size [rad] on every offset.", type: number, exclusiveMinimum: 0, default: 0.5}
       readings:
         description: >
           Named readings of the paper to train the controls under: each a partial humanoid section
@@ -721,6 +743,13 @@ properties:
           - name: main
             about: "the faithful reading: config.yaml's humanoid section as it is"
             set: {}
+          - name: main-gamma-0-99
+            about: "main's env and rewards; PPO's and SAC's gamma 0.99 per control step (a 1-s horizon, a practitioner's choice) instead of the reading's 0.9"
+            set: {}
+            gamma: 0.99
+          - name: rate-gl-s-dmax
+            about: "the humanoid map's rate reading: Eq. (17)'s running term a rate per second, gamma and lambda per second, delta_max 0.005; standing is first discounted and undiscounted"
+            set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}
       runs:
         description: >
           Which learner trains under which reading, and how many seeds (first_seed, first_seed +
@@ -733,11 +762,16 @@ properties:
           additionalProperties: false
           required: [learner, reading]
           properties:
-            learner: {enum: [ppo, sac, ars]}
+            learner: {enum: [ppo, sac, ars, cma]}
             reading: {type: string}
             seeds: {type: integer, minimum: 1, default: 1}
         default:
           - {learner: ppo, reading: main, seeds: 3}
+          - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
+          - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
+          - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
+          - {learner: cma, reading: main, seeds: 1}
+          - {learner: cma, reading: rate-gl-s-dmax, seeds: 1}
   ladder:
     description: >
       `gsbfn train --env ID` and `snakemake -j2 ladder` (paper_report/ladder.md): A-GSBFN and

@@ -21,7 +21,7 @@ from .files import atomic_write_bytes, write_bytes_if_changed
 
 TASKS = ("maze", "humanoid")
 METHODS = ("a", "ae", "grid")
-CONTROL_LEARNERS = ("ppo", "sac", "ars")  # the humanoid's positive control (pipeline/positive_control)
+CONTROL_LEARNERS = ("ppo", "sac", "ars", "cma")  # the humanoid's positive control (pipeline/positive_control)
 """a = A-GSBFN, ae = AE-GSBFN; grid = the fixed-grid baseline (learner/grid.py; maze only)."""
 GRID_TASKS = ("maze",)
 

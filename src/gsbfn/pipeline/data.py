@@ -49,7 +49,8 @@ RUN_KEYS = ("task", "method", "seed", "trials", "summary", "success_criterion", 
             "env", "env_steps", "calibration", "shape", "reward_gain", "u_max")
 PPO_KEYS = ("algorithm", "seed", "env", "reading", "spec", "env_steps", "episodes", "evaluation", "training",
             "versions", "code_revision", "machine", "torch_threads", "resumed_from_env_step", "resume_state_deviation",
-            "learn_time_s", "wall_time_s", "us_per_step", "wall_time_this_sitting_s", "timeline", "interim")
+            "learn_time_s", "wall_time_s", "us_per_step", "wall_time_this_sitting_s", "timeline", "interim",
+            "generations", "stop")  # (the last two: the open-loop search's)
 SIGNIFICANT = 6
 
 
@@ -117,15 +118,15 @@ def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool 
 
 
 def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
-    """A control run (the positive control's PPO, SAC, ARS or a ladder rung's PPO) into out_dir: run.json, episodes.csv.gz,
-    evaluation.json (and the humanoid's evaluation.npz)."""
+    """A control run (the positive control's PPO, SAC, ARS or open-loop search, or a ladder rung's PPO) into
+    out_dir: run.json, episodes.csv.gz, evaluation.json (and the humanoid's evaluation.npz, the search's plan.json)."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     run = json.loads((run_dir / "run.json").read_text())
     kind = "gym" if "env" in run else "humanoid"
     episodes = read_trials_csv(run_dir / "episodes.csv")
     atomic_write_bytes(out_dir / "episodes.csv.gz", compact_csv(episodes, EPISODE_COLUMNS[kind])
                        if run["episodes"] else gzip.compress(",".join(EPISODE_COLUMNS[kind]).encode() + b"\n", mtime=0))
-    for name in ("evaluation.json", "evaluation.npz"):
+    for name in ("evaluation.json", "evaluation.npz", "plan.json"):  # (plan.json: the open-loop search's)
         if (run_dir / name).exists():
             atomic_write_bytes(out_dir / name, (run_dir / name).read_bytes())
     atomic_write_bytes(out_dir / "run.json", compact_json_bytes({k: run[k] for k in PPO_KEYS if k in run}))

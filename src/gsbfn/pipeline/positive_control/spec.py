@@ -2,7 +2,8 @@
 the validated configuration. Nothing here imports torch or Stable-Baselines3.
 
 A run is one (learner, reading, seed): a learner of `LEARNERS` (PPO and SAC from
-Stable-Baselines3, ARS from sb3-contrib) trained on the humanoid env under a reading of
+Stable-Baselines3, ARS from sb3-contrib, and `cma`: no learner but an open-loop CMA-ES search of the
+reward alone, open_loop.py) trained on the humanoid env under a reading of
 `positive_control.readings`; `positive_control.runs` lists which pairs train and how many seeds."""
 
 from __future__ import annotations
@@ -14,11 +15,12 @@ from ...core import config as C
 from ...run.spec import step_discount
 
 LEARNERS = C.CONTROL_LEARNERS
-LABELS = {"ppo": "PPO", "sac": "SAC", "ars": "ARS"}
+LABELS = {"ppo": "PPO", "sac": "SAC", "ars": "ARS", "cma": "CMA-ES open loop"}
 EXTRA_MODULES = {"ppo": ("stable_baselines3", "torch"), "sac": ("stable_baselines3", "torch"),
-                 "ars": ("stable_baselines3", "sb3_contrib", "torch")}
+                 "ars": ("stable_baselines3", "sb3_contrib", "torch"), "cma": ("cma",)}
 INSTALL = "pip install -e '.[control]'"
-UNDISCOUNTED = "none: ARS maximizes the undiscounted return of a whole episode"
+UNDISCOUNTED = "none: it maximizes the undiscounted return of a whole episode"
+UNDISCOUNTED_LEARNERS = ("ars", "cma")  # ARS and the open-loop search (CMA-ES): no discount
 
 
 class ControlExtraMissing(ImportError):
@@ -84,17 +86,17 @@ def check_readings(cfg: dict) -> None:
         if name not in names:
             raise C.ConfigError(f"positive_control.runs: reading {name!r} is not in positive_control.readings "
                                 f"(allowed: {', '.join(names)})")
-        if learner == "ars" and "gamma" in reading(cfg, name):
-            raise C.ConfigError(f"positive_control.runs: ARS under reading {name!r}, whose `gamma` is a discount: "
-                                "ARS has none (it maximizes the undiscounted return)")
+        if learner in UNDISCOUNTED_LEARNERS and "gamma" in reading(cfg, name):
+            raise C.ConfigError(f"positive_control.runs: {LABELS[learner]} under reading {name!r}, whose `gamma` is a "
+                                f"discount: {LABELS[learner]} has none (it maximizes the undiscounted return)")
     if len(set(pairs)) != len(pairs):
         raise C.ConfigError(f"positive_control.runs: each (learner, reading) once, got {pairs}")
 
 
 def discount(cfg: dict, name: str, learner: str = "ppo") -> tuple[float, str]:
-    """The learner's discount per control step under a reading, and where it comes from (ARS: 1,
-    the undiscounted return)."""
-    if learner == "ars":
+    """The learner's discount per control step under a reading, and where it comes from (ARS and
+    the open-loop search: 1, the undiscounted return)."""
+    if learner in UNDISCOUNTED_LEARNERS:
         return 1.0, UNDISCOUNTED
     r = reading(cfg, name)
     setting = r.get("gamma", cfg["positive_control"]["gamma"])
@@ -110,6 +112,9 @@ def env_steps(cfg: dict, learner: str) -> int:
     """The learner's training budget in control steps (positive_control.env_steps: one number for
     every learner, or one per learner)."""
     e = cfg["positive_control"]["env_steps"]
+    if not isinstance(e, int) and learner not in e:
+        raise C.ConfigError(f"positive_control.env_steps has no budget for {learner!r} (it has "
+                            f"{', '.join(sorted(e))}): give one number, or add the key {learner}")
     return int(e if isinstance(e, int) else e[learner])
 
 

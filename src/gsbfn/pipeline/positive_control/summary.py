@@ -13,6 +13,10 @@ import numpy as np
 from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes, read_trials_csv
 from ...core.stats import success_interval
 from ..data import made_by, with_notice
+from .spec import LEARNERS, UNDISCOUNTED_LEARNERS
+
+OPEN_LOOP = ("cma",)
+"""Rows that learn no policy: the open-loop search of the reward alone (open_loop.py)."""
 
 EPISODE_COLUMNS = ("episode", "env_steps", "steps", "return", "success", "fell", "max_height", "final_height",
                    "final_pitch", "stage")
@@ -81,8 +85,8 @@ def write_behaviours(cfg: dict, name: str, learner: str, out: Path) -> dict:
 
 
 # ---------------------------------------------------------------------- aggregate
-SAME_ACROSS_SEEDS = ("algorithm", "reading", "about", "set", "gamma", "gamma_from", "ppo", "sac", "ars", "humanoid",
-                     "env_steps")
+SAME_ACROSS_SEEDS = ("algorithm", "reading", "about", "set", "gamma", "gamma_from", "ppo", "sac", "ars", "cma",
+                     "humanoid", "env_steps")
 BEHAVIOURS = "behaviours.json"
 """Beside a (learner, reading)'s seed folders: what the reading makes optimal for that learner."""
 
@@ -157,8 +161,6 @@ def aggregate(run_dirs: list[Path], out_summary: Path, out_curves: Path) -> dict
 
 def _row_order(spec: dict) -> tuple:
     """Rows by learner (PPO, SAC, ARS), then reading name."""
-    from .spec import LEARNERS
-
     return (LEARNERS.index(spec["algorithm"]), spec["reading"])
 
 
@@ -177,19 +179,26 @@ def optimal(row: dict) -> str | None:
 
 def verdict(summary: dict) -> dict:
     """Whether the humanoid as modelled is learnable, by the controls: `yes` when some trained
-    policy of a control stands (the GSBFN criterion, an existence proof: the reward led a
-    learner to a standing policy); `undetermined` when none does (only a reward-only optimizer
-    that also fails would put it on the model). With the rows that stood, the rows where standing
-    is what the objective ranks first, and the closest row (highest breast height in training)."""
+    policy of a learner stands (the GSBFN criterion, an existence proof: the reward led a
+    learner to a standing policy); `undetermined` when none does. And whether the reward alone
+    leads a search to a stand-up (`solvable`, the open-loop CMA-ES rows: yes, no, or None where
+    none ran): with no learner standing, a search that stands puts the failure on the learners, one
+    that does not points at the model of the task. With the rows that stood, the rows where
+    standing is what the objective ranks first, and the closest rows (highest breast height in
+    training)."""
     R = ordered_rows(summary)
-    stood = [n for n, r in R.items() if any(r["stands"])]
+    searches = {n: r for n, r in R.items() if r["learner"] in OPEN_LOOP}
+    solvable = None if not searches else ("yes" if any(any(r["stands"]) for r in searches.values()) else "no")
+    stood = [n for n, r in R.items() if any(r["stands"]) and n not in searches]
+    searched = [n for n, r in searches.items() if any(r["stands"])]
     stand_first = [n for n, r in R.items() if optimal(r) == "stand"]
     heights = {n: max((t["max_height"] for t in r["training"] if t["max_height"] is not None), default=None)
                for n, r in R.items()}
     known = {n: h for n, h in heights.items() if h is not None}
     closest = sorted(known, key=lambda n: -known[n])[:2]
     return {"learnable": "yes" if stood else "undetermined", "stood": stood, "stand_first": stand_first,
-            "closest": closest, "closest_heights": [known[n] for n in closest]}
+            "closest": closest, "closest_heights": [known[n] for n in closest], "solvable": solvable,
+            "searched": searched}
 
 
 # ---------------------------------------------------------------------- report
@@ -261,8 +270,8 @@ def _label(r: dict) -> str:
 
 
 def _objective(r: dict) -> str:
-    """The learner's objective: its γ per control step, or the undiscounted return (ARS)."""
-    return "undiscounted" if r["learner"] == "ars" else f"γ = {r['gamma']:.6g}"
+    """The learner's objective: its γ per control step, or the undiscounted return (ARS, CMA-ES)."""
+    return "undiscounted" if r["learner"] in UNDISCOUNTED_LEARNERS else f"γ = {r['gamma']:.6g}"
 
 
 def _optimal_cell(r: dict) -> str:
@@ -292,11 +301,24 @@ def in_short(s: dict) -> list[str]:
     else:
         close = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({h:.3f} m)"
                           for n, h in zip(v["closest"], v["closest_heights"]))
-        lines.append(f"**Undetermined**: no trained control policy stands the robot up under any reading here "
-                     f"({sum(len(r['stands']) for r in R.values())} runs of {len(R)} (learner, reading) rows; the "
-                     f"highest breast heights in training: {close}). Until some learner, or an optimizer of the "
-                     "reward alone, stands it up, the GSBFN humanoid rows cannot say whether the method or the "
-                     "model of the task fails.")
+        learners = {n: r for n, r in R.items() if r["learner"] not in OPEN_LOOP}
+        lines.append(f"**Not shown learnable**: no trained control policy stands the robot up under any reading here "
+                     f"({sum(len(r['stands']) for r in learners.values())} runs of {len(learners)} (learner, reading) "
+                     f"rows; the highest breast heights in training: {close}).")
+        if v.get("solvable") == "yes":
+            where = ", ".join(f"`{R[n]['reading']}`" for n in v["searched"])
+            lines.append(f"**The reward asks for a stand-up that a search finds**: the open-loop CMA-ES search of the "
+                         f"reward alone stands the robot up ({where}), so the task is solvable as modelled, and the "
+                         "learners that do not stand it up (GSBFN's rows included) fail on their own account.")
+        elif v.get("solvable") == "no":
+            lines.append("**Nor does the reward alone lead a search to a stand-up**: the open-loop CMA-ES search "
+                         "does not stand the robot up either, although the scripted stand-up shows it physically "
+                         "possible; under these readings the model of the task (its rewards as read, the 10-s trial, "
+                         "the velocity commands) does not lead an optimizer there, and the GSBFN humanoid rows "
+                         "cannot be put on the method.")
+        else:
+            lines.append("Until some learner, or an optimizer of the reward alone, stands it up, the GSBFN humanoid "
+                         "rows cannot say whether the method or the model of the task fails.")
     falls = [n for n, r in R.items() if optimal(r) in ("sit", "fall")]
     if falls:
         lines.append("Rows whose objective ranks sitting or falling above the scripted stand-up (a control that "
@@ -316,6 +338,13 @@ def headline_row(summary_path: str | Path) -> str:
         where = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}`" for n in v["stood"])
         verdict_cell = (f"**yes**: a control stands it up ({where}), so the GSBFN learners' failure there is "
                         "the method's")
+    elif v.get("solvable") == "yes":
+        where = ", ".join(f"`{R[n]['reading']}`" for n in v["searched"])
+        verdict_cell = (f"**solvable, not shown learnable**: no learner stands it up, but a search of the reward "
+                        f"alone does ({where}), so the learners' failure (GSBFN's too) is theirs")
+    elif v.get("solvable") == "no":
+        verdict_cell = ("**undetermined, leaning to the model**: neither a learner nor a search of the reward alone "
+                        "stands it up, so the humanoid rows cannot be put on the method")
     else:
         verdict_cell = ("**undetermined**: no control stands it up, so whose failure the humanoid rows are (the "
                         "method's or the model's) is not settled")
@@ -336,7 +365,7 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
     R = ordered_rows(s)
     sub = level + "#"
     v = lambda pkg: ", ".join(s["versions"].get(pkg, [])) or "?"  # noqa: E731
-    learners = sorted({r["learner"] for r in R.values()}, key=lambda k: ("ppo", "sac", "ars").index(k))
+    learners = sorted({r["learner"] for r in R.values()}, key=LEARNERS.index)
     names = ", ".join(_label({"learner": k}) for k in learners)
     L = [f"{level} Positive control: {names} on the same environment", "",
          f"Stable-Baselines3 {v('stable-baselines3')} (PPO, SAC) and sb3-contrib {v('sb3-contrib')} (ARS), torch "
@@ -351,6 +380,12 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
          "objective ranks first**: the returns of the scripted stand-up, of sitting still and of falling at once "
          "(`gsbfn.tasks.humanoid.behaviours`), discounted from t = 0 with the row's own γ (ARS: undiscounted); "
          "where sitting or falling comes first, a control that does not stand does what its rewards ask.", ""]
+    if "cma" in learners:
+        L[-1:-1] = ["", f"The open-loop search ({_label({'learner': 'cma'})}, cma {v('cma')}) learns no policy: CMA-ES "
+                    "searches a plan of joint-velocity commands (joint-angle keyframes from the sitting posture, "
+                    "`positive_control.cma`) for the reading's undiscounted return from the sitting start, starting "
+                    "from sitting still and told nothing of the scripted stand-up; its **stands** is the best "
+                    "plan's trial, its training episodes the plans it tried."]
     if note:
         L += [note, ""]
     L += [f"{sub} In short", ""] + [f"- {line}" for line in in_short(s)] + [""]
@@ -408,7 +443,7 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
     L += [f"{sub} Readings and settings", ""]
     for name, r in R.items():
         changes = json.dumps(r["set"], sort_keys=True) if r["set"] else "nothing (config.yaml's humanoid section)"
-        gamma = (r["gamma_from"] if r["learner"] == "ars" else
+        gamma = (r["gamma_from"] if r["learner"] in UNDISCOUNTED_LEARNERS else
                  f"γ = {r['gamma']:.6g} per control step, {r['gamma_from']}")
         L.append(f"- {_label(r)}, `{r['reading']}`: {r['about'] or '(no description)'}; changes {changes}; {gamma}; "
                  f"Eq. (17) read as {_reward_reading(r['env'])}; budget {r['env_steps_budget']:,} env steps per run; "
