@@ -225,8 +225,8 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     sigma0: 0.5            # rad on every joint-angle offset
   readings:
     - {name: main, about: "the faithful reading: config.yaml's humanoid section as it is", set: {}}
-    - {name: main-gamma-0-99, about: "main's env and rewards; PPO's and SAC's gamma 0.99 per control step (a 1-s horizon, a practitioner's choice) instead of the reading's 0.9", set: {}, gamma: 0.99}
-    - {name: rate-gl-s-dmax, about: "the humanoid map's rate reading: Eq. (17)'s running term a rate per second, gamma and lambda per second, delta_max 0.005; standing is first discounted and undiscounted", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
+    - {name: main-gamma-0-99, about: "main with gamma 0.99 per step", set: {}, gamma: 0.99}
+    - {name: rate-gl-s-dmax, about: "the map's rate reading", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
   runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows (SAC and ARS under main: not yet run)
     - {learner: ppo, reading: main, seeds: 3}
     - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
