@@ -21,7 +21,7 @@ from pathlib import Path
 from conftest import snakemake, subprocess_env
 
 # A training rule's row in Snakemake's job stats.
-TRAINING_JOB = r"^(train|train_variant|positive_control_train|ladder_tune|ladder_train|ladder_ppo)\s+\d+$"
+TRAINING_JOB = r"^(train|train_variant|positive_control_train|positive_control_open_loop|ladder_tune|ladder_train|ladder_ppo)\s+\d+$"
 
 
 def _tracked(root) -> list[str]:
