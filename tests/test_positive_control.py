@@ -4,6 +4,7 @@ reading makes optimal, the aggregate and report, bad input.
 
 Needs the optional `control` extra (stable-baselines3, torch); skipped without it."""
 
+import importlib.metadata
 import json
 import math
 import os
@@ -367,7 +368,9 @@ def test_snapshot_of_a_finished_run_is_the_run(runs, tmp_path):
     assert {n: (runs / "a" / n).read_bytes() for n in OUTPUTS} == before
     PS.aggregate([tmp_path / "s"], tmp_path / "summary.json", tmp_path / "curves.npz")
     text = PS.positive_control_section(tmp_path / "summary.json")
-    assert "**Interim: the runs are still training.**" in text and "`main` 1,024 of 1,024" in text
+    assert "**Interim: the runs are still training.**" in text and "PPO `main` 1,024 of 1,024" in text
+    sb3 = importlib.metadata.version("stable-baselines3")
+    assert text.count(f"Stable-Baselines3 {sb3} (PPO), torch") == 1 and "sb3-contrib" not in text  # PPO's alone
     proc = subprocess.run(gsbfn_cmd() + ["positive-control", "snapshot", "--reading", "main", "--seed", "2", "--run",
                                          str(runs / "a"), "--out", str(tmp_path / "t"), "--config", str(cfg_path)],
                           env=subprocess_env(), capture_output=True, text=True)

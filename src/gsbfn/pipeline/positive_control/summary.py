@@ -367,8 +367,12 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
     v = lambda pkg: ", ".join(s["versions"].get(pkg, [])) or "?"  # noqa: E731
     learners = sorted({r["learner"] for r in R.values()}, key=LEARNERS.index)
     names = ", ".join(_label({"learner": k}) for k in learners)
+    libraries = [f"Stable-Baselines3 {v('stable-baselines3')} ({', '.join(_label({'learner': k}) for k in learners if k in ('ppo', 'sac'))})"
+                 if {"ppo", "sac"} & set(learners) else "",
+                 f"sb3-contrib {v('sb3-contrib')} (ARS)" if "ars" in learners else ""]
+    libraries = " and ".join(x for x in libraries if x) or "no deep-RL learner"
     L = [f"{level} Positive control: {names} on the same environment", "",
-         f"Stable-Baselines3 {v('stable-baselines3')} (PPO, SAC) and sb3-contrib {v('sb3-contrib')} (ARS), torch "
+         f"{libraries}, torch "
          f"{v('torch')}, CPU, one thread, trained on the GSBFN runs' own `HumanoidStandUpEnv`, built from the same "
          "validated humanoid section (`gsbfn.run.trial.task_env`), under the readings of "
          "`positive_control.readings`. The policies act in [-1, 1], rescaled to the env's ±u_max. PPO's and SAC's "
@@ -390,8 +394,8 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
         L += [note, ""]
     L += [f"{sub} In short", ""] + [f"- {line}" for line in in_short(s)] + [""]
     if s.get("interim"):
-        done = ", ".join(f"`{n}` {', '.join(f'{x:,}' for x in r['env_steps'])} of {r['env_steps_budget']:,}"
-                         for n, r in R.items())
+        done = ", ".join(f"{_label(r)} `{r['reading']}` {', '.join(f'{x:,}' for x in r['env_steps'])} of "
+                         f"{r['env_steps_budget']:,}" for r in R.values())
         L += [f"**Interim: the runs are still training.** These are their checkpoints (env steps per seed: {done}); "
               "the trained policy is the policy at the checkpoint, evaluated without exploration. "
               "`snakemake -j2 positive_control` resumes the runs and rewrites this.", ""]
