@@ -88,8 +88,10 @@ def _now(env) -> str:
 
 
 @pytest.fixture(scope="module")
-def both(root, cluster, small_run_copy, tmp_path_factory):
-    """The small configuration with the local executor (conftest's small run, its copy) and through SLURM."""
+def both(root, cluster, request, tmp_path_factory):
+    """The small configuration with the local executor (conftest's small run, its copy) and through SLURM.
+    (The small run is asked for once the cluster is up, so that a machine without SLURM skips at once.)"""
+    small_run_copy = request.getfixturevalue("small_run_copy")
     remote = tmp_path_factory.mktemp("slurm")
     since = _now(cluster)
     proc = snakemake(root, remote, "--profile", str(root / "profiles" / "slurm"), *QUICK_POLL, "--configfile",
