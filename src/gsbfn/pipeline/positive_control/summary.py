@@ -143,7 +143,7 @@ def aggregate(run_dirs: list[Path], out_summary: Path, out_curves: Path) -> dict
         for d, run in runs:
             summary["interim"] |= bool(run.get("interim", False))
             summary["code_revisions"].add(run["code_revision"])
-            for pkg in ("stable-baselines3", "sb3-contrib", "torch"):
+            for pkg in ("stable-baselines3", "sb3-contrib", "torch", "cma"):
                 if pkg in run["versions"]:
                     summary["versions"].setdefault(pkg, set()).add(run["versions"][pkg])
             cols = read_trials_csv(d / "episodes.csv") if run["episodes"] else {c: np.zeros(0) for c in CURVE_COLUMNS}
@@ -194,7 +194,7 @@ def verdict(summary: dict) -> dict:
     stand_first = [n for n, r in R.items() if optimal(r) == "stand"]
     heights = {n: max((t["max_height"] for t in r["training"] if t["max_height"] is not None), default=None)
                for n, r in R.items()}
-    known = {n: h for n, h in heights.items() if h is not None}
+    known = {n: h for n, h in heights.items() if h is not None and n not in searches}  # (the learners')
     closest = sorted(known, key=lambda n: -known[n])[:2]
     return {"learnable": "yes" if stood else "undetermined", "stood": stood, "stand_first": stand_first,
             "closest": closest, "closest_heights": [known[n] for n in closest], "solvable": solvable,
@@ -202,6 +202,10 @@ def verdict(summary: dict) -> dict:
 
 
 # ---------------------------------------------------------------------- report
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
 def _mean(values) -> float:
     return float(np.mean([float(v) for v in values]))
 
@@ -303,8 +307,9 @@ def in_short(s: dict) -> list[str]:
                           for n, h in zip(v["closest"], v["closest_heights"]))
         learners = {n: r for n, r in R.items() if r["learner"] not in OPEN_LOOP}
         lines.append(f"**Not shown learnable**: no trained control policy stands the robot up under any reading here "
-                     f"({sum(len(r['stands']) for r in learners.values())} runs of {len(learners)} (learner, reading) "
-                     f"rows; the highest breast heights in training: {close}).")
+                     f"({_count(sum(len(r['stands']) for r in learners.values()), 'run')} of "
+                     f"{_count(len(learners), '(learner, reading) row')}; the highest breast heights in training: "
+                     f"{close or 'none'}).")
         if v.get("solvable") == "yes":
             where = ", ".join(f"`{R[n]['reading']}`" for n in v["searched"])
             lines.append(f"**The reward asks for a stand-up that a search finds**: the open-loop CMA-ES search of the "
@@ -370,10 +375,10 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
     libraries = [f"Stable-Baselines3 {v('stable-baselines3')} ({', '.join(_label({'learner': k}) for k in learners if k in ('ppo', 'sac'))})"
                  if {"ppo", "sac"} & set(learners) else "",
                  f"sb3-contrib {v('sb3-contrib')} (ARS)" if "ars" in learners else ""]
-    libraries = " and ".join(x for x in libraries if x) or "no deep-RL learner"
+    libraries = " and ".join(x for x in libraries if x)
+    libraries = f"{libraries}, torch {v('torch')}, CPU, one thread," if libraries else "The controls,"
     L = [f"{level} Positive control: {names} on the same environment", "",
-         f"{libraries}, torch "
-         f"{v('torch')}, CPU, one thread, trained on the GSBFN runs' own `HumanoidStandUpEnv`, built from the same "
+         f"{libraries} trained on the GSBFN runs' own `HumanoidStandUpEnv`, built from the same "
          "validated humanoid section (`gsbfn.run.trial.task_env`), under the readings of "
          "`positive_control.readings`. The policies act in [-1, 1], rescaled to the env's ±u_max. PPO's and SAC's "
          "discount per control step is the reading's own γ of Eq. (2) unless the reading sets a number; ARS "
@@ -427,7 +432,8 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
           f"t_total = {first['t_total']} s. {gnote}", ""]
 
     L += [f"{sub} Per run", "",
-          "| learner | reading | seed | trained policy: stands, steps, return, highest breast height [m], stage | "
+          "| learner | reading | seed | trained policy (the search: its best plan): stands, steps, return, highest and "
+          "final breast height [m], stage | "
           "training episodes (stood) | highest breast height in training [m] (at env step) | first episode of "
           "stage i / ii / iii | episode length, last tenth (steps) | env steps | wall time | µs per env step |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -439,7 +445,8 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
             firsts = " / ".join("—" if t["first_stage"][str(k)] is None else f"{t['first_stage'][str(k)]['episode']:,}"
                                 for k in STAGES)
             L.append(f"| {_label(r)} | `{r['reading']}` | {seed} | {'yes' if ev['success'] else 'no'}, {ev['steps']}, "
-                     f"{ev['return']:.0f}, {ev['max_height']:.3f}, {STAGE_NAMES[int(ev['stage'])]} | {t['episodes']:,} "
+                     f"{ev['return']:.0f}, {ev['max_height']:.3f}, {ev['final_height']:.3f}, "
+                     f"{STAGE_NAMES[int(ev['stage'])]} | {t['episodes']:,} "
                      f"({t['episodes_stood']:,}) | {high} | {firsts} | {last} | {steps:,} | "
                      f"{'—' if wall is None else f'{wall / 60:.1f} min'} | {'—' if us is None else f'{us:.0f}'} |")
     L.append("")
@@ -514,11 +521,14 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
         row[0].set_xlabel("env steps [million]")
         row[0].set_ylabel("highest breast height [m]")
         title = f"{_label(r)}, {r['reading']}"
-        row[0].set_title(f"{title}: training episodes (dots; lines: mean of 50)", fontsize=9)
+        searched = r["learner"] in OPEN_LOOP
+        row[0].set_title(f"{title}:\n{'plans tried' if searched else 'training episodes'} (dots; lines: mean of 50)",
+                         fontsize=9)
         row[1].set_xlim(0, env["t_total"])
         row[1].set_xlabel("t [s]")
         row[1].set_ylabel("breast height [m]")
-        row[1].set_title(f"{title}: trained policy, no exploration (stands in {k}/{n})", fontsize=9)
+        row[1].set_title(f"{title}:\n{'the best plan' if searched else 'trained policy, no exploration'} (stands in "
+                         f"{k}/{n})", fontsize=9)
         row[0].legend(fontsize=7, loc="lower right")
         row[1].legend(fontsize=7, loc="lower right")
     fig.tight_layout()
