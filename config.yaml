@@ -227,9 +227,8 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     - {name: main, about: "the faithful reading: config.yaml's humanoid section as it is", set: {}}
     - {name: main-gamma-0-99, about: "main with gamma 0.99 per step", set: {}, gamma: 0.99}
     - {name: rate-gl-s-dmax, about: "the map's rate reading", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
-  runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows (SAC and ARS under main: not yet run)
+  runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows (not yet: SAC, ARS under main, PPO under main-gamma-0-99)
     - {learner: ppo, reading: main, seeds: 3}
-    - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
     - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
     - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
     - {learner: cma, reading: main, seeds: 1}

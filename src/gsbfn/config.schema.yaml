@@ -767,7 +767,6 @@ properties:
             seeds: {type: integer, minimum: 1, default: 1}
         default:
           - {learner: ppo, reading: main, seeds: 3}
-          - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
           - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
           - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
           - {learner: cma, reading: main, seeds: 1}
