@@ -117,6 +117,11 @@ rule positive_control_aggregate:
 
 
 PC_SHOWS_GSBFN = is_complete(f"{DATA}/humanoid")
+# GSBFN under the controls' own readings: the humanoid map's cells that train it on the same task, where
+# their runs are in data/ (reading -> the cell's variant).
+PC_MAP_VARIANTS = {r: gconf.HUMANOID_MAP_PREFIX + c for r, c in pc_spec.map_cells(config).items()
+                   if any(r == reading for _, reading, _ in PC_RUNS)
+                   and is_complete(f"{DATA}/sensitivity/{gconf.HUMANOID_MAP_PREFIX}{c}")}
 
 
 rule positive_control_report:
@@ -126,7 +131,8 @@ rule positive_control_report:
         summary=f"{PC}/summary.json",
         curves=f"{PC}/curves.npz",
         gsbfn_summary=[f"{RESULTS}/humanoid/summary.json"] if PC_SHOWS_GSBFN else [],
-        notice=notice_for(*(["humanoid"] if PC_SHOWS_GSBFN else [])),
+        gsbfn_map=[variant_summary(v) for v in PC_MAP_VARIANTS.values()],
+        notice=notice_for(*(["humanoid"] if PC_SHOWS_GSBFN or PC_MAP_VARIANTS else [])),
     output:
         table=report(f"{REPORT}/positive_control.md", caption="../report/positive_control.rst",
                      category="Positive control"),
@@ -134,6 +140,8 @@ rule positive_control_report:
                       category="Positive control"),
     params:
         gsbfn=lambda w, input: f"--gsbfn-summary {input.gsbfn_summary}" if input.gsbfn_summary else "",
+        gsbfn_map=" ".join(f"--gsbfn-map {r} {v[len(gconf.HUMANOID_MAP_PREFIX):]} {variant_summary(v)}"
+                           for r, v in PC_MAP_VARIANTS.items()),
         note=pc_spec.map_protocol_note(config) or "",  # which protocol readings of the map PPO covers
     log:
         f"{RESULTS}/logs/positive_control/report.log",
@@ -141,7 +149,7 @@ rule positive_control_report:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn positive-control report --summary {input.summary} --curves {input.curves}"
-        " {params.gsbfn} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
+        " {params.gsbfn} {params.gsbfn_map} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
         " --out-figure {output.figure} > {log} 2>&1"
 
 

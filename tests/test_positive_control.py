@@ -232,7 +232,7 @@ def test_aggregate_and_report(runs, tmp_path):
         "total_steps": [600000, 610000, 620000], "wall_time_s": [300.0, 360.0, 420.0],
         "first_stage_trial": {"1": [3, 4, None], "2": [None, 10, None], "3": [None, 2000, None]}} for m in ("a", "ae")}}))
     md, png = tmp_path / "report" / "positive_control.md", tmp_path / "figs" / "positive_control.png"
-    for extra in ([], ["--gsbfn-summary", str(gsbfn)]):
+    for extra in ([], ["--gsbfn-summary", str(gsbfn), "--gsbfn-map", "rate-gl-s-dmax", "rate-gl-s-dmax", str(gsbfn)]):
         proc = subprocess.run(gsbfn_cmd() + ["positive-control", "report", "--summary", str(summary), "--curves",
                                              str(curves), "--out-md", str(md), "--out-figure", str(png), *extra],
                               env=subprocess_env(), capture_output=True, text=True)
@@ -246,6 +246,9 @@ def test_aggregate_and_report(runs, tmp_path):
     assert f"| PPO | `main` | γ = 0.9 | — | 2 | {k}/2 [{e.low:.2f}, {e.high:.2f}] |" in text
     assert "| A-GSBFN (main runs, 3000 trials) | `main` | Eq. (2)'s, humanoid.agent | — | 3 | 1/3 [" in text
     assert "| 2/3, 1/3, 1/3 | 0.61 M | 5–7 min |" in text
+    # the map's cell under a control's reading, as a row of its own (the same made-up summary here)
+    assert ("| AE-GSBFN (map cell `rate-gl-s-dmax`, a screen, 3000 trials) | `rate-gl-s-dmax` | Eq. (2)'s, "
+            "humanoid.agent | — | 3 | 1/3 [") in text and "the humanoid map's cells with the same env" in text
     assert "](../figs/positive_control.png)" in text
     assert f"Runs trained by code revision `{runs_json[0]['code_revision'][:12]}`." in text
     t = r["training"][1]
@@ -301,6 +304,16 @@ def test_missing_extra_names_the_install_command(monkeypatch):
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "torch" else real(name, *a))
     with pytest.raises(S.ControlExtraMissing, match=r"torch.*pip install -e '\.\[control\]'"):
         S.require_control_extra()
+
+
+def test_map_cells_match_a_control_reading_only_on_the_same_task():
+    cfg = C.resolve({})
+    assert S.map_cells(cfg) == {"rate-gl-s-dmax": "rate-gl-s-dmax"}  # main: the main runs; a gamma of its own: not
+    cells = [c for c in cfg["humanoid_map"]["cells"] if c["name"] != "rate-gl-s-dmax"]
+    moved = C.resolve({"humanoid_map": {"cells": cells + [{"name": "other", "set": {
+        "env": {"reward_scale": "rate"}, "agent": {"gamma_per": "second", "lambda_per": "second"},
+        "network": {"delta_max": 0.005}}}, {"name": "near", "set": {"env": {"reward_scale": "rate"}}}]}})
+    assert S.map_cells(moved) == {"rate-gl-s-dmax": "other"}  # found by what it sets, not by its name
 
 
 def test_readings_and_discount():

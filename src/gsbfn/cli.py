@@ -9,7 +9,7 @@
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--learner ppo|sac|ars] [--config FILE]
   gsbfn positive-control behaviours --reading NAME --out FILE [--learner ppo|sac|ars|cma] [--config FILE]
   gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
-  gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE] [--note TEXT]
+  gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE] [--gsbfn-map READING CELL FILE]... [--note TEXT]
   gsbfn ladder select --runs DIR... --out-config FILE --out-table FILE
   gsbfn ladder random --env ID --out FILE [--config FILE]
   gsbfn ladder ppo --env ID --seed N --out DIR [--config FILE] [--env-steps N]
@@ -248,6 +248,8 @@ def _add_positive_control(sub):
     rp = _page_parser(pcs, "report", "write positive_control.md and its figure")
     rp.add_argument("--gsbfn-summary", type=Path, default=None,
                     help="summary.json of the GSBFN humanoid runs, shown beside PPO's if it exists")
+    rp.add_argument("--gsbfn-map", nargs=3, action="append", default=[], metavar=("READING", "CELL", "SUMMARY"),
+                    help="a humanoid map cell's summary.json under a control's reading (repeatable)")
     rp.add_argument("--note", default=None, help="a Markdown paragraph put first (e.g. runs still missing)")
 
 
@@ -312,6 +314,7 @@ def _positive_control(args) -> int:
             if not path.exists():
                 raise UsageError(f"{flag} {path}: no such file")
         S.write_report(args.summary, args.curves, args.out_md, args.out_figure, gsbfn_summary=args.gsbfn_summary,
+                       gsbfn_map={r: (c, Path(p)) for r, c, p in args.gsbfn_map},
                        note=args.note, notice=_notice(args.notice))
         return 0
     raise UsageError(f"unknown positive-control command {args.pc_command!r}")

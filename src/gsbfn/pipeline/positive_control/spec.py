@@ -141,6 +141,24 @@ def map_protocol_note(cfg: dict) -> str | None:
             "[humanoid_protocol.md](humanoid_protocol.md)): " + "; ".join(parts) + ".")
 
 
+def map_cells(cfg: dict) -> dict[str, str]:
+    """The humanoid map's cell (humanoid_map.cells) for each control reading other than `main`
+    (whose GSBFN runs are the main runs) that trains GSBFN on the very same task: the same humanoid
+    section but for the number of trials, and no discount of the reading's own (which would
+    change the controls' objective, not GSBFN's). Reading name -> cell name."""
+    out = {}
+    for name in reading_names(cfg):
+        if name == "main" or "gamma" in reading(cfg, name):
+            continue
+        ours = {k: v for k, v in reading_task_config(cfg, name).items() if k != "trials"}
+        for cell in cfg["humanoid_map"]["cells"]:
+            tc = C.variant_task_config(cfg, C.HUMANOID_MAP_PREFIX + cell["name"])["humanoid"]
+            if {k: v for k, v in tc.items() if k != "trials"} == ours:
+                out[name] = cell["name"]
+                break
+    return out
+
+
 # Keys of a run's specification that do not change what is learned: a checkpoint made under
 # other values is resumed (env_steps too, so that a finished run can be extended).
 NOT_LEARNING = ("env_steps", "checkpoint_every", "about", "evaluation", "source")

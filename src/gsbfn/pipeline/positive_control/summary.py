@@ -227,8 +227,9 @@ def _first_stage(training: list[dict], k: int) -> str:
     return " / ".join(cells)
 
 
-def _gsbfn_rows(gsbfn_summary: Path | None) -> tuple[list[str], str]:
-    """Table rows of the GSBFN main runs (A-GSBFN, AE-GSBFN), and a note on where they come from."""
+def _gsbfn_rows(gsbfn_summary: Path | None, reading: str = "main", runs: str = "main runs") -> tuple[list[str], str]:
+    """Table rows of GSBFN runs (A-GSBFN, AE-GSBFN) under a reading (the main runs; a map cell's
+    screen under a control's reading), and a note on where they come from."""
     if gsbfn_summary is None or not Path(gsbfn_summary).exists():
         where = f" (`{gsbfn_summary}`)" if gsbfn_summary is not None else ""
         return [], (f"The GSBFN main runs' summary{where} was not there when this was written, so their numbers are "
@@ -252,10 +253,24 @@ def _gsbfn_rows(gsbfn_summary: Path | None) -> tuple[list[str], str]:
             f"{sum(t is not None for t in m['first_stage_trial'][str(st)])}/{n}" for st in STAGES) \
             if "first_stage_trial" in m else "—"
         steps = f"{_mean(m['total_steps']) / 1e6:.2f} M"
-        rows.append(f"| {label} (main runs, {m['trials']} trials) | `main` | Eq. (2)'s, humanoid.agent | — | {n} | "
+        rows.append(f"| {label} ({runs}, {m['trials']} trials) | `{reading}` | Eq. (2)'s, humanoid.agent | — | {n} | "
                     f"{k}/{n} [{e.low:.2f}, {e.high:.2f}] | "
                     f"{stood} | {height} | {first} | {steps} | {_fmt_s(m['wall_time_s'])} |")
     return rows, f"GSBFN rows: `{gsbfn_summary}` (criterion {s['methods'][next(iter(s['methods']))]['criterion']})."
+
+
+def _gsbfn_map_rows(gsbfn_map: dict | None) -> tuple[list[str], str]:
+    """Rows of the humanoid map's GSBFN screens under the controls' readings (reading -> (map
+    cell, its summary.json)): one task, one reading, one criterion beside the controls."""
+    rows, notes = [], []
+    for reading, (cell, path) in sorted((gsbfn_map or {}).items()):
+        r, _ = _gsbfn_rows(Path(path), reading, f"map cell `{cell}`, a screen")
+        if r:
+            rows += r
+            notes.append(f"`{path}`")
+    note = (f" GSBFN under the controls' readings: the humanoid map's cells with the same env and discount "
+            f"([humanoid_map.md](humanoid_map.md)), {', '.join(notes)}.") if notes else ""
+    return rows, note
 
 
 def _reward_reading(env: dict) -> str:
@@ -359,7 +374,8 @@ def headline_row(summary_path: str | Path) -> str:
 
 
 def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path | None = None,
-                             figure: str | None = None, level: str = "##", note: str | None = None) -> str:
+                             figure: str | None = None, level: str = "##", note: str | None = None,
+                             gsbfn_map: dict | None = None) -> str:
     """The positive control as a Markdown section (heading `level`): what was trained, the
     stand-up rate of the trained policies per (learner, reading) with 95 % Wilson intervals and
     what the reading makes optimal for the learner's objective, what training reached (episodes
@@ -425,7 +441,9 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
                  f"{f'{max(heights):.3f}' if heights else '—'} | {reached if heights else '—'} | "
                  f"{_mean(r['env_steps']) / 1e6:.2f} M | {_fmt_s(r['wall_time_s'])} |")
     grows, gnote = _gsbfn_rows(Path(gsbfn_summary) if gsbfn_summary is not None else None)
-    L += grows + [""]
+    mrows, mnote = _gsbfn_map_rows(gsbfn_map)
+    L += grows + mrows + [""]
+    gnote += mnote
     first = next(iter(R.values()))["env"]
     L += [f"Breast height upright l_stand = {first['l_stand']} m; stage ii needs {first['rise_height']} m "
           f"(`humanoid.env.rise_height`); standing needs |y − l_stand| ≤ {first['success_tol']} m at "
@@ -473,10 +491,12 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
 
 
 def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: Path,
-                 gsbfn_summary: Path | None = None, note: str | None = None, notice: str = "") -> None:
+                 gsbfn_summary: Path | None = None, note: str | None = None, notice: str = "",
+                 gsbfn_map: dict | None = None) -> None:
     """paper_report/positive_control.md (the section on its own) and figures/positive_control.png."""
     fig_rel = os.path.relpath(Path(out_png), Path(out_md).parent)
-    body = positive_control_section(summary_path, gsbfn_summary, figure=fig_rel, level="#", note=note)
+    body = positive_control_section(summary_path, gsbfn_summary, figure=fig_rel, level="#", note=note,
+                                    gsbfn_map=gsbfn_map)
     head, rest = body.split("\n", 1)
     summary = json.loads(Path(summary_path).read_text())
     made = ("Written while the runs trained, from their checkpoints (`gsbfn positive-control snapshot`, then "
