@@ -400,7 +400,7 @@ FINGERPRINT_KINDS = list(TASKS) + (["gym"] if has_data("ladder") else [])
 def get_paper_outputs():
     """The default report, and every other report whose data are all in data/ (a fresh clone's
     committed ones), with the aggregates they read (missing in a fresh clone, so rebuilt)."""
-    out = list(PAPER_GROUPS["main"][0]) + get_result_summaries()
+    out = list(PAPER_GROUPS["main"][0]) + get_result_summaries() + [f"{REPORT}/costs.md"]
     for name, (files, groups) in PAPER_GROUPS.items():
         if name != "main" and has_data(name):
             out += files

@@ -33,3 +33,27 @@ rule report:
         " --summary {input.summaries} --figures-dir {params.figures_dir} {params.baseline} {params.variants}"
         " {params.behaviours} {params.ladder} --notice {input.notice}"
         " --out {output} > {log} 2>&1"
+
+
+def get_cost_targets():
+    """The targets whose data are all in data/, each with the data groups (PAPER_GROUPS) it trains:
+    the default pipeline's, and for every other target those it reads beyond them."""
+    main = PAPER_GROUPS["main"][1]
+    return [(name, groups if name == "main" else [g for g in groups if g not in main])
+            for name, (_, groups) in PAPER_GROUPS.items() if name == "main" or has_data(name)]
+
+
+rule costs:
+    # What each target's committed runs cost (their run.json): the README and docs/ link here.
+    input:
+        [p for _, groups in get_cost_targets() for g in groups for p in data_items(g)],
+    output:
+        f"{REPORT}/costs.md",
+    params:
+        targets=" ".join(f"--target {name} {' '.join(groups)}" for name, groups in get_cost_targets()),
+    log:
+        f"{RESULTS}/logs/costs.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn costs {params.targets} --out {output} > {log} 2>&1"

@@ -5,6 +5,7 @@
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
+  gsbfn costs --target NAME DIR... [--target ...] --out FILE
   gsbfn positive-control train --reading NAME --seed N --out DIR [--config FILE] [--env-steps N]
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--config FILE]
   gsbfn positive-control aggregate --runs DIR... --out-summary FILE --out-curves FILE
@@ -127,6 +128,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the humanoid's behaviours.json (gsbfn behaviours): what the main reading makes optimal")
     rp.add_argument("--ladder", type=Path, default=None, help="the ladder's summary.json: 'Is the learner sound?'")
     rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
+    co = sub.add_parser("costs", help="write paper_report/costs.md: what each target's committed runs cost")
+    co.add_argument("--target", nargs="+", action="append", required=True, metavar="NAME_THEN_GROUPS",
+                    help="a target's name, then the data/ folders of its runs (repeatable)")
+    co.add_argument("--out", required=True, type=Path)
     bh = sub.add_parser("behaviours", help="the humanoid's returns of sitting, falling at once and the scripted stand-up")
     bh.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
     bh.add_argument("--out", required=True, type=Path, help="JSON file to write")
@@ -461,6 +466,11 @@ def _dispatch(args) -> int:
         write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name,
                      baseline=args.baseline, variants={n: Path(p) for n, p in args.variant},
                      behaviours=args.behaviours, ladder=args.ladder, notice=_notice(args.notice))
+        return 0
+    if args.command == "costs":
+        from .pipeline.costs import write_costs
+
+        write_costs([(t[0], [Path(g) for g in t[1:]]) for t in args.target], args.out)
         return 0
     if args.command == "behaviours":
         from .pipeline.humanoid_map import write_behaviours

@@ -138,7 +138,7 @@ def map_table(cells: list[dict]) -> list[str]:
     L = ["| cell | what changes | first by the discounted return (sit, fall, stand) | method | stands after "
          "training (95 % CI) | runs that stood in a training trial | training trials that stood, last tenth | "
          "max breast height [m]: best trial / last tenth (mean over runs) | runs reaching stage i / ii / iii | "
-         "actor units | steps per trial, last tenth | cost [core-min] |",
+         "actor units | steps per trial, last tenth | wall time of the runs, summed [min] |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         for method, o in c["outcomes"].items():
@@ -251,7 +251,7 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
          f"Each cell is one reading of the paper, screened with {', '.join(m.upper() + '-GSBFN' for m in hm['methods'])} "
          f"on {hm['seeds']} seeds × {hm['trials']} trials (the cell's `set` over config.yaml's humanoid section: "
          f"`humanoid_map.cells`). All cells together: {len(loaded)} cells, {steps:,} control steps, "
-         f"{cost / 3600:.1f} core-hours.", ""]
+         f"{cost / 3600:.1f} hours of the runs' wall time, summed (each run holds one core).", ""]
     if hm["protocol"]:
         many = len(hm["protocol"]) > 1
         L += [f"The cell{'s' if many else ''} {', '.join(f'`{n}`' for n in hm['protocol'])} (`humanoid_map.protocol`) "

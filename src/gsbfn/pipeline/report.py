@@ -17,10 +17,11 @@ from ..core import config as C
 from ..core.files import atomic_write_bytes
 from ..core.paper import PAPER, PAPER_TRIAL
 from ..core.provenance import describe
-from ..core.stats import difference_interval, fisher_two_sided, mean_interval, success_interval, verdict
+from ..core.stats import fisher_two_sided, mean_interval, success_interval, verdict
 from ..run.spec import humanoid_grid
 from .baseline import baseline_section
 from .data import with_notice
+from .kit import ae_minus_a, statistic_interval
 from .ladder.report import ladder_claim_row, learner_soundness_section
 from .figures.maze import pick_run
 
@@ -206,11 +207,10 @@ def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: l
         L.append(f"| AE-GSBFN: {what} more often than A-GSBFN (criterion `{crit}`) | {paper} | "
                  f"AE {k['ae']}/{runs['ae']} [{ci['ae'].low:.2f}, {ci['ae'].high:.2f}], "
                  f"A {k['a']}/{runs['a']} [{ci['a'].low:.2f}, {ci['a'].high:.2f}] | Fisher p = {p:.4f} | **{v}** |")
-    for i, (claim, paper, key, desc, larger_better) in enumerate(diffs):
-        ae, a = m["ae"][key], m["a"][key]
-        d = difference_interval(ae, a, seed=i)
-        L.append(f"| {claim} | {paper} | {desc}: AE {mean_interval(ae, seed=i).fmt()}, "
-                 f"A {mean_interval(a, seed=i).fmt()} | {d.fmt()} | **{verdict(larger_better, d)}** |")
+    for claim, paper, key, desc, larger_better in diffs:
+        d = ae_minus_a(m, key)
+        L.append(f"| {claim} | {paper} | {desc}: AE {statistic_interval(m['ae'][key], key).fmt()}, "
+                 f"A {statistic_interval(m['a'][key], key).fmt()} | {d.fmt()} | **{verdict(larger_better, d)}** |")
     return L
 
 
@@ -292,6 +292,7 @@ def maze_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:
                                 ("fig7_bases_a", "Fig. 7: basis functions, A-GSBFN")))
     L.append("### Every run")
     L.append("")
+    L += runs_cost_lines(m, have, "step")
     L.append("| method | seed | success | greedy | final trial | success rate, last tenth | actor | critic | "
              "wall time (s) | µs/step |")
     L.append("|---|---|---|---|---|---|---|---|---|---|")
@@ -304,6 +305,24 @@ def maze_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:
                      f"{e['n_actor'][i]} | {e['n_critic'][i]} | {_timing(e, i)} |")
     L.append("")
     return L
+
+
+def _minutes(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min"
+
+
+def runs_cost_lines(m: dict, have: list, step: str) -> list[str]:
+    """What the runs below cost, in one sentence (the docs link here rather than quote it): the
+    range of wall times per run and of µs per step, and their sum."""
+    walls = [w for x in have for w in m[x]["wall_time_s"] if w is not None]
+    us = [u for x in have for w, u in zip(m[x]["wall_time_s"], m[x]["us_per_step"]) if w is not None]
+    if not walls:
+        return []
+    n = sum(len(m[x]["wall_time_s"]) for x in have)
+    return [f"Cost of these runs, as they measured it (wall time of every sitting, on the machines of the header, "
+            f"beside other jobs): {_minutes(min(walls))} to {_minutes(max(walls))} per run, {sum(walls) / 3600:.1f} h "
+            f"summed over {len(walls)} runs{'' if len(walls) == n else f' of {n} (the others resumed without it)'}; "
+            f"{min(us):.0f} to {max(us):.0f} µs per {step}.", ""]
 
 
 def _timing(e: dict, i: int) -> str:
@@ -543,7 +562,7 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
                                     ("fig11_bases", "Fig. 11: basis functions")))
     else:
         L.append("")
-    L += [f"{sub} Every run", "", "| method | seed | success | actor | critic | wall time (s) | µs/step |",
+    L += [f"{sub} Every run", "", *runs_cost_lines(m, have, "control step"), "| method | seed | success | actor | critic | wall time (s) | µs/step |",
           "|---|---|---|---|---|---|---|"]
     for x in have:
         e = m[x]

@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from ..core.files import atomic_write_bytes
-from ..core.stats import difference_interval, fisher_two_sided, success_interval
+from ..core.stats import fisher_two_sided, success_interval
 from .data import made_by, with_notice
+from .kit import ae_minus_a
 from .figures.common import METHOD_STYLE, plt, save
 
 
@@ -19,7 +20,7 @@ def _row(name: str, about: str, s: dict) -> dict:
     m = s["methods"]
     k = {x: sum(m[x]["success"]) for x in ("a", "ae")}
     n = {x: len(m[x]["success"]) for x in ("a", "ae")}
-    d = difference_interval(m["ae"]["mean_steps_last_tenth"], m["a"]["mean_steps_last_tenth"])
+    d = ae_minus_a(m, "mean_steps_last_tenth")
     return {"name": name, "about": about, "k": k, "n": n, "p": fisher_two_sided(k["ae"], n["ae"], k["a"], n["a"]),
             "steps": d, "units": {x: float(np.mean(m[x]["n_actor"])) for x in ("a", "ae")},
             "elim": float(np.mean(m["ae"]["eliminations_actor"]))}

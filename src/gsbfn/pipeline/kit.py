@@ -1,0 +1,20 @@
+"""What every page shares: one bootstrap per statistic, so that a number quoted on two pages (the
+report and sensitivity.md, say) is one interval, not two draws of it."""
+
+from __future__ import annotations
+
+from ..core.stats import Estimate, difference_interval, mean_interval
+
+STATISTIC_SEED = {"mean_return_last_tenth": 0, "mean_steps_last_tenth": 1, "n_actor": 2}
+"""The bootstrap seed of each per-run statistic of a task summary's methods; every page draws
+that statistic's intervals with it."""
+
+
+def statistic_interval(values, key: str) -> Estimate:
+    """The mean of one method's per-run statistic `key`, with its 95 % bootstrap interval."""
+    return mean_interval(values, seed=STATISTIC_SEED[key])
+
+
+def ae_minus_a(methods: dict, key: str) -> Estimate:
+    """AE − A of the per-run statistic `key` (methods: a summary's `methods`), 95 % bootstrap."""
+    return difference_interval(methods["ae"][key], methods["a"][key], seed=STATISTIC_SEED[key])
