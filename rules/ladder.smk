@@ -14,6 +14,14 @@ wildcard_constraints:
     cell=r"[a-z0-9][a-z0-9-]*",
 
 
+def get_ladder_pc_runs():
+    """The positive control's runs of its first reading in data/, when the group is whole (else none)."""
+    if "humanoid" not in LADDER_PROJECT or not PC_READINGS:
+        return []
+    group = f"{DATA}/positive_control/{PC_READINGS[0]}"
+    return [f"{group}/seed{s}" for s in PC_SEEDS] if is_complete(group) else []
+
+
 rule ladder_cell_config:
     # ladder.learner with one tuning cell laid over it: the cell's runs depend on this file alone.
     output:
@@ -202,18 +210,23 @@ rule ladder_report:
         curves=f"{LADDER}/curves.npz",
         project=[f"{RESULTS}/{t}/summary.json" for t in LADDER_PROJECT],
         notice=notice_for("gym", *LADDER_PROJECT),
+        # The positive control's PPO runs on the humanoid, where data/ holds them (what "In short" says of them).
+        positive_control=get_ladder_pc_runs(),
     output:
         table=report(f"{REPORT}/ladder.md", caption="../report/ladder.rst", category="Ladder"),
         figure=report(f"{FIGURES}/ladder.png", caption="../report/ladder.rst", category="Ladder"),
     params:
         project=" ".join(f"--project {t} {RESULTS}/{t}/summary.json" for t in LADDER_PROJECT),
+        positive_control=lambda w, input: f"--positive-control {' '.join(input.positive_control)}"
+        if input.positive_control else "",
     log:
         f"{RESULTS}/logs/ladder/report.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn ladder report --summary {input.summary} --curves {input.curves} {params.project}"
-        " --notice {input.notice} --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
+        " --notice {input.notice} {params.positive_control}"
+        " --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
 
 
 rule ladder:

@@ -202,6 +202,8 @@ def _add_ladder(sub):
     rp = _page_parser(lds, "report", "write ladder.md and its figure")
     rp.add_argument("--project", nargs=2, action="append", default=[], metavar=("TASK", "SUMMARY"),
                     help="a project task's main summary.json, shown as a rung (repeatable)")
+    rp.add_argument("--positive-control", nargs="+", type=Path, default=[], metavar="RUN",
+                    help="the positive control's PPO runs on the humanoid (data/positive_control/main/seedN)")
 
 
 def _page_parser(subparsers, name: str, help_text: str):
@@ -355,7 +357,8 @@ def _ladder(args) -> int:
         if bad:
             raise UsageError(f"--project {bad[0]}: not a task ({', '.join(C.TASKS)})")
         write_report(args.summary, args.curves, args.out_md, args.out_figure,
-                     project_summaries={t: Path(p) for t, p in args.project}, notice=_notice(args.notice))
+                     project_summaries={t: Path(p) for t, p in args.project}, notice=_notice(args.notice),
+                     positive_control=args.positive_control)
         return 0
     cfg = C.load(args.config)
     if args.ladder_command == "aggregate":

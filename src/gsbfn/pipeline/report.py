@@ -68,8 +68,9 @@ HUMANOID_LEDGER = [
      "iii) success"),
     ("Physics step", "not stated", "env.physics_dt", "2 ms: stable (sitting drifts < 1e-8 m in 10 s), 40 % cheaper than 1 ms"),
     ("Exploration noise", "not stated", "agent.noise",
-     "white Gaussian inside g; sigma 0.1, not the maze's 1.0: at 1.0 the 8-D networks grew ~80 units per trial "
-     "(2,500 after 30 trials), at 0.3 ~20; the paper reports 72 units at trial 2922"),
+     "white Gaussian inside g; sigma 0.1, not the maze's 1.0: the larger the noise, the faster the 8-D networks "
+     "allocate (the map's noise cells measure by how much: their actor units and units per trial); the paper "
+     "reports 72 units at trial 2922"),
     ("'Learning succeeded'", "'learning with both AE-GSBFN and A-GSBFN succeeded'", "success.criterion",
      {"greedy_rollout": "after training, the policy without noise stands at t_total",
       "final_trial": "the last training trial stood", "last_tenth": "at least half of the last 10 % of trials stood"}),

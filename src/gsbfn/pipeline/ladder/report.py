@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ...core.config import ELIMINATION_KEYS, LADDER_GRID_IGNORES
-from ...core.files import atomic_write_bytes
+from ...core.files import atomic_write_bytes, read_trials_csv
 from ..data import made_by, with_notice
 from ...core.provenance import describe
 from ...core.stats import Estimate, difference_interval, mean_interval, success_interval, verdict
@@ -293,7 +293,22 @@ def _learning_context(env: str, verdicts: dict) -> str:
             else f" (only {'A-GSBFN' if a else 'AE-GSBFN'} learns there)")
 
 
-def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
+def positive_control_words(runs: list[Path]) -> str:
+    """What the positive control's PPO runs on the humanoid did, exactly: training episodes that
+    stood (of how many, in how many runs) and trained policies that stand (the GSBFN runs' test)."""
+    if not runs:
+        return "for PPO on it see [positive_control.md](positive_control.md)."
+    stood, episodes, runs_stood, policies = 0, 0, 0, 0
+    for d in runs:
+        success = read_trials_csv(Path(d) / "episodes.csv")["success"]
+        stood, episodes = stood + int(np.sum(success)), episodes + len(success)
+        runs_stood += int(np.sum(success) > 0)
+        policies += int(bool(json.loads((Path(d) / "evaluation.json").read_text())["success"]))
+    return (f"our PPO's trained policies stand in {policies} of its {len(runs)} runs, and {stood} of its {episodes:,} "
+            f"training episodes stood ({runs_stood} of the runs had one) ([positive_control.md](positive_control.md)).")
+
+
+def humanoid_words(summary: dict, verdicts: dict, project: dict, positive_control: list[Path] | None = None) -> list[str]:
     """What the rungs of the humanoid's dimension say about its failure."""
     near = [r for r in _rows_by_dim(summary) if r["dim"] >= 8]
     if not near:
@@ -314,7 +329,7 @@ def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
         f" On the humanoid itself, A-GSBFN stood in {sum(hum['methods']['a']['success'])} of "
         f"{len(hum['methods']['a']['success'])} runs and AE-GSBFN in {sum(hum['methods']['ae']['success'])} of "
         f"{len(hum['methods']['ae']['success'])}, with about {_n(float(np.mean(hum['methods']['a']['n_actor'])))} "
-        "actor units; PPO stood it up in training ([positive_control.md](positive_control.md)).")
+        "actor units; " + positive_control_words(positive_control or []))
     return ["At the humanoid's state dimension, " + "; ".join(parts) + "." + stood]
 
 
@@ -380,7 +395,7 @@ def _seed_counts(rungs: list[dict], seeds: list[int]) -> str:
     return text + "."
 
 
-def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
+def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_control: list[Path] | None = None) -> str:
     lad_rungs = _rows_by_dim(summary)
     learn_rows, verdicts = learns_table(summary)
     margin = summary["learns"]["margin"]
@@ -403,7 +418,7 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
          "RL Baselines3 Zoo's published scores (its `benchmark.md`: one run each, deterministic policy, \"not a "
          "quantitative benchmark\" in its own words) and our own PPO (Stable-Baselines3 with the Zoo's "
          "hyper-parameters, at the rung's budget).", "",
-         "## In short", "", *where_it_stops(summary, verdicts, project), "", *humanoid_words(summary, verdicts, project),
+         "## In short", "", *where_it_stops(summary, verdicts, project), "", *humanoid_words(summary, verdicts, project, positive_control),
          "", f"![Learning curves and units per rung]({figure_rel})", "",
          "## The protocol", "",
          "- **The state and M (Eq. 9).** s(t) is the env's observation. M = diag(C / spread_i), spread_i the standard "
@@ -454,12 +469,13 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
 
 
 def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: Path,
-                 project_summaries: dict[str, Path] | None = None, notice: str = "") -> None:
+                 project_summaries: dict[str, Path] | None = None, notice: str = "",
+                 positive_control: list[Path] | None = None) -> None:
     summary = json.loads(Path(summary_path).read_text())
     project = {t: json.loads(Path(p).read_text()) for t, p in (project_summaries or {}).items()}
     plot(summary, curves_path, out_png)
     rel = os.path.relpath(out_png, Path(out_md).parent)
-    atomic_write_bytes(out_md, with_notice(ladder_markdown(summary, project, rel), notice).encode())
+    atomic_write_bytes(out_md, with_notice(ladder_markdown(summary, project, rel, positive_control), notice).encode())
 
 
 def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> list[str]:

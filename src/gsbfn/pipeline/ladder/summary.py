@@ -142,6 +142,12 @@ def _check_selected(table: dict, runs: list[dict], where: Path):
                              "results/ and data/)")
 
 
+def tuning_runs(root: Path, envs: list[str]) -> list[dict]:
+    """The tuning runs' records ({root}/{rung}/tuning/{method}/{cell}/seed{N}/run.json): the page
+    names the code revisions of every run behind it, theirs too."""
+    return [_read_json(p) for env in envs for p in sorted((Path(root) / env / "tuning").glob("*/*/seed*/run.json"))]
+
+
 def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dict:
     """summary.json: per rung (in ladder.rungs' order), the random policy, the calibration, and per
     method the per-seed numbers and the tuning table; curves.npz: `{rung}__{method}__{return|n_actor}`
@@ -178,7 +184,8 @@ def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dic
     summary = {"rungs": rungs, "seeds": seeds, "tuning_seeds": lad["tuning"]["seeds"],
                "tuning_grid": [list(a) for a in C.grid_axes(lad["tuning"]["grid"])], "learns": lad["learns"],
                "evaluation": lad["learner"]["evaluation"],
-               "code_revisions": sorted({r.get("code_revision", "unknown") for r in all_runs}),
+               "code_revisions": sorted({r.get("code_revision", "unknown")
+                                         for r in all_runs + tuning_runs(root, [r["env"] for r in rungs])}),
                "environments": distinct([environment(r) for r in all_runs if "machine" in r and isinstance(r["machine"], dict)])}
     atomic_write_bytes(out_curves, npz_bytes(curves))
     atomic_write_json(out_summary, summary)
