@@ -85,7 +85,7 @@ def get_final_outputs():
     runs = [f"{d}/run.json" for t in TASKS for d in get_run_dirs(t)]
     runs += [f"{d}/run.json" for d in (get_baseline_run_dirs() if "maze" in TASKS else [])]
     runs += [f"{d}/run.json" for n in REPORT_VARIANTS for d in get_variant_run_dirs(n)]
-    return runs + get_paper_outputs() + [f"{DATA}/manifest.json"] + get_example_recordings()
+    return runs + get_paper_outputs() + get_readme_outputs() + [f"{DATA}/manifest.json"] + get_example_recordings()
 
 
 def get_result_summaries():
@@ -234,10 +234,10 @@ def get_ladder_run_dirs(env_id, method):
 
 
 def get_ladder_run_files():
-    """The evaluation runs, PPO's and the random policy's returns of every rung."""
+    """The evaluation runs, PPO's, and the random and do-nothing policies' returns of every rung."""
     out = []
     for r in LADDER_RUNGS:
-        out.append(f"{LADDER}/{r}/random.json")
+        out += [f"{LADDER}/{r}/random.json", f"{LADDER}/{r}/idle.json"]
         for m in get_ladder_methods(r) + ["ppo"]:
             out += [f"{d}/run.json" for d in get_ladder_run_dirs(r, m)]
     return out
@@ -310,7 +310,8 @@ def get_rung_tuning_runs(rung):
 
 
 def get_rung_json(rung):
-    return [f"{LADDER}/{rung}/random.json"] + [f"{LADDER}/{rung}/{m}/tuning.json" for m in get_ladder_methods(rung)]
+    return [f"{LADDER}/{rung}/random.json", f"{LADDER}/{rung}/idle.json"] + [
+        f"{LADDER}/{rung}/{m}/tuning.json" for m in get_ladder_methods(rung)]
 
 
 def prefix_of(path, rel):
@@ -422,7 +423,13 @@ def get_rebuild_outputs(wildcards):
     if missing:
         raise WorkflowError(f"snakemake paper rebuilds from {DATA}/, which lacks {', '.join(missing)}: "
                             "`snakemake -j2 fill_data` trains only what is missing and packs it there")
-    return get_paper_outputs()
+    return get_paper_outputs() + get_readme_outputs()
+
+
+def get_readme_outputs():
+    """The README's generated blocks, synced from the default report just rebuilt: only where the
+    README is beside it (the repository's checkout, not a configuration writing its report elsewhere)."""
+    return [f"{RESULTS}/readme.synced"] if REPORT == "paper_report" and os.path.exists("README.md") else []
 
 
 def get_data_groups():

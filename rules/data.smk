@@ -39,15 +39,15 @@ rule pack_run:
 
 rule pack_file:
     # A small result beside the runs: a task's config.yaml (what the figures and reports read of it),
-    # a reading's behaviours.json (a positive-control learner's too), a rung's random.json and each
-    # method's tuning.json.
+    # a reading's behaviours.json (a positive-control learner's too), a rung's random.json and idle.json
+    # and each method's tuning.json.
     input:
         f"{RESULTS}/{{path}}",
     output:
         f"{DATA}/{{path}}",
     wildcard_constraints:
         path=r"(maze/config\.yaml|humanoid/config\.yaml|(sensitivity/.+/)?humanoid/behaviours\.json"
-        r"|ladder/[^/]+/random\.json|ladder/[^/]+/[a-z]+/tuning\.json|positive_control/[a-z]+/[^/]+/behaviours\.json)",
+        r"|ladder/[^/]+/(random|idle)\.json|ladder/[^/]+/[a-z]+/tuning\.json|positive_control/[a-z]+/[^/]+/behaviours\.json)",
     params:
         results=lambda w, input: prefix_of(input[0], w.path),
         data=lambda w, output: prefix_of(output[0], w.path),

@@ -15,11 +15,13 @@ wildcard_constraints:
 
 
 def get_ladder_pc_runs():
-    """The positive control's runs of its first reading in data/, when the group is whole (else none)."""
-    if "humanoid" not in LADDER_PROJECT or not PC_READINGS:
+    """The positive control's PPO runs of its first reading in data/, when the group is whole (else none)."""
+    ppo = [(reading, seeds) for learner, reading, seeds in PC_RUNS if learner == "ppo"]
+    if "humanoid" not in LADDER_PROJECT or not ppo:
         return []
-    group = f"{DATA}/positive_control/{PC_READINGS[0]}"
-    return [f"{group}/seed{s}" for s in PC_SEEDS] if is_complete(group) else []
+    reading, seeds = ppo[0]
+    group = f"{DATA}/positive_control/ppo/{reading}"
+    return [f"{group}/seed{s}" for s in seeds] if is_complete(group) else []
 
 
 rule ladder_cell_config:
@@ -120,6 +122,23 @@ rule ladder_random:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn ladder random --env {wildcards.rung} --config {input.config} --out {output} > {log} 2>&1"
+
+
+rule ladder_idle:
+    # The do-nothing policy's returns (the action box's centre) on the evaluation's episodes: "learns"
+    # is measured against the better of it and the random policy.
+    input:
+        config=ancient(f"{LADDER}/{{rung}}/config.yaml"),
+    params:
+        config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
+    output:
+        f"{LADDER}/{{rung}}/idle.json",
+    log:
+        f"{RESULTS}/logs/ladder/idle_{{rung}}.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn ladder idle --env {wildcards.rung} --config {input.config} --out {output} > {log} 2>&1"
 
 
 rule ladder_rung_config:

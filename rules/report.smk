@@ -60,3 +60,18 @@ rule costs:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn costs {params.targets} --out {output} > {log} 2>&1"
+
+
+rule readme:
+    # The README's bottom line and headline table: copies of the default report's, between their
+    # markers (gsbfn readme; tests/test_pages.py checks that the committed README holds them).
+    input:
+        f"{REPORT}/README.md",
+    output:
+        touch(f"{RESULTS}/readme.synced"),
+    log:
+        f"{RESULTS}/logs/readme.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn readme --readme README.md --report {input} > {log} 2>&1"

@@ -21,7 +21,8 @@ from gsbfn.core.files import read_trials_csv
 from gsbfn.run import spec as RS
 from gsbfn.run.train import CHECKPOINT, GYM, gym_calibration, train
 from gsbfn.run.trial import Task, run_trial
-from gsbfn.tasks.external import BoxTask, calibrate, make_box_env, missing_dependency, random_policy_returns
+from gsbfn.tasks.external import (BoxTask, calibrate, idle_policy_returns, make_box_env, missing_dependency,
+                                  random_policy_returns)
 
 SAME = ("trials.csv", "network.npz", "motions.npz")
 
@@ -290,3 +291,13 @@ def test_the_random_policy_s_returns_are_those_of_its_episodes():
     cal = calibrate(env, 3, 10)
     assert list(cal.returns) == random_policy_returns(env, 3, 10, action_seed=10)
     assert isinstance(env, BoxTask)
+
+
+def test_the_do_nothing_policy_sends_the_centre_of_the_action_box():
+    """Line's box is (-0.5, 1.5): doing nothing sends its centre 0.5 at every step, so s_t = s0 + 0.5 t
+    and the return over the 7 steps is -(7 s0 + 14), on the episodes reset with seeds 10, 11, 12."""
+    env = make_box_env("test/LineForever-v0")
+    starts = [float(make_box_env("test/LineForever-v0").reset(seed=10 + k)[0][0]) for k in range(3)]
+    got = idle_policy_returns(env, 3, 10)
+    assert got == pytest.approx([-(7 * s0 + 14) for s0 in starts], abs=1e-12)
+    assert got == idle_policy_returns(env, 3, 10) and len(set(got)) == 3

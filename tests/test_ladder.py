@@ -13,7 +13,8 @@ import yaml
 from conftest import subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.stats import difference_interval
-from gsbfn.pipeline.ladder.report import ladder_claim_row, learns, reference, returns_table, where_it_stops
+from gsbfn.pipeline.ladder.report import (NO_EVIDENCE, baseline, combined_verdict, ladder_claim_row, learns, learns_table,
+                                          reference, returns_table, rung_verdict, where_it_stops)
 from gsbfn.pipeline.ladder.summary import _check_selected, binned, first_reaching, seconds_at
 from gsbfn.pipeline.ladder.tuning import select
 
@@ -120,6 +121,44 @@ def test_learns_when_the_interval_of_the_gain_clears_the_margin():
     t = learns(spread, "a", 0.1)
     assert t["gain"].low == difference_interval([0, 40, 5, 30, 2, 25], rand).low and t["learns"] == (t["gain"].low > 10)
 
+
+
+def test_a_policy_that_keeps_still_does_not_learn_where_random_does_worse():
+    """MountainCarContinuous's case: random -33, doing nothing 0 (no action, no cost), a learner that
+    ends near 0 has learned to keep still. Against random alone it would "learn"; against the better
+    of random and do-nothing it does not."""
+    still = _rung([-0.01, -0.02, 0.0, -0.01, -0.03], [-33.0] * 100, anchors=(90.0,))
+    assert learns(still, "a", 0.1)["learns"]  # the old rule: 33 over random clears 0.1 x 123
+    still["idle"] = {"returns": [0.0] * 10}
+    assert baseline(still)[0] == "idle"
+    t = learns(still, "a", 0.1)
+    assert t["baseline"] == "idle" and t["need"] == pytest.approx(9.0) and not t["learns"]
+    assert t["gain"].value == pytest.approx(-0.014) and t["fraction"] == pytest.approx(-0.014 / 90)
+    # The do-nothing policy is one constant on the runs' own episodes: only the runs are resampled.
+    moving = _rung([12.0, 15.0, 11.0, 14.0, 13.0], [-33.0] * 100, anchors=(90.0,))
+    moving["idle"] = {"returns": [1.0, 3.0] * 5}
+    t = learns(moving, "a", 0.1)
+    assert t["learns"] and t["need"] == pytest.approx(0.1 * (90 - 2)) and t["gain"].value == pytest.approx(11.0)
+    # Where random does better than keeping still, random stays the baseline.
+    moving["idle"] = {"returns": [-50.0] * 10}
+    assert learns(moving, "a", 0.1)["baseline"] == "random"
+
+
+def test_a_difference_between_two_failures_is_no_evidence_and_partly_has_one_meaning():
+    summary = _summary([("Low-v0", 2, [50.0, 52.0, 48.0, 51.0], [60.0, 62.0, 61.0, 59.0]),
+                        ("Big-v0", 8, [1.0, 2.0, 1.5, 1.0], [4.0, 5.0, 4.5, 4.0])])
+    _, verdicts = learns_table(summary)
+    assert verdicts["a"] == {"Low-v0": True, "Big-v0": False} and verdicts["ae"] == {"Low-v0": True, "Big-v0": False}
+    rows = {line.split(" | ")[0][2:]: line.split(" | ")[-1] for line in returns_table(summary)[2:]}
+    assert rows == {"Low-v0": "**reproduced** |", "Big-v0": f"**{NO_EVIDENCE}** |"}  # AE above A on both
+    from gsbfn.core.stats import Estimate
+    up = Estimate(3.0, 1.0, 5.0)
+    assert rung_verdict("Big-v0", up, verdicts) == NO_EVIDENCE and rung_verdict("Low-v0", up, verdicts) == "reproduced"
+    assert rung_verdict("Big-v0", up, {"a": {"Big-v0": False}, "ae": {"Big-v0": True}}) == "reproduced"
+    assert combined_verdict([NO_EVIDENCE, "reproduced"]) == "reproduced"
+    assert combined_verdict(["reproduced", "partly"]) == "partly"
+    assert combined_verdict(["partly", "not reproduced"]) == "not reproduced"
+    assert combined_verdict([NO_EVIDENCE, NO_EVIDENCE]) == NO_EVIDENCE
 
 def _summary(rungs):
     """A ladder summary of hand-made rungs: name, state dim, A's and AE's final returns."""

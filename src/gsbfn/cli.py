@@ -5,6 +5,7 @@
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
+  gsbfn readme [--readme FILE] [--report FILE]
   gsbfn costs --target NAME DIR... [--target ...] --out FILE
   gsbfn positive-control train --reading NAME --seed N --out DIR [--learner ppo|sac|ars] [--config FILE] [--env-steps N]
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--learner ppo|sac|ars] [--config FILE]
@@ -13,6 +14,7 @@
   gsbfn positive-control report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--gsbfn-summary FILE] [--note TEXT]
   gsbfn ladder select --runs DIR... --out-config FILE --out-table FILE
   gsbfn ladder random --env ID --out FILE [--config FILE]
+  gsbfn ladder idle --env ID --out FILE [--config FILE]
   gsbfn ladder ppo --env ID --seed N --out DIR [--config FILE] [--env-steps N]
   gsbfn ladder aggregate --root DIR --out-summary FILE --out-curves FILE [--config FILE]
   gsbfn ladder report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--project TASK SUMMARY]...
@@ -131,6 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--control", type=Path, default=None,
                     help="the positive control's summary.json: the headline's row 'the humanoid as modelled is learnable'")
     rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
+    rm = sub.add_parser("readme", help="copy the report's bottom line and headline into the README's marked blocks")
+    rm.add_argument("--readme", type=Path, default=Path("README.md"))
+    rm.add_argument("--report", type=Path, default=Path("paper_report/README.md"))
     co = sub.add_parser("costs", help="write paper_report/costs.md: what each target's committed runs cost")
     co.add_argument("--target", nargs="+", action="append", required=True, metavar="NAME_THEN_GROUPS",
                     help="a target's name, then the data/ folders of its runs (repeatable)")
@@ -190,6 +195,10 @@ def _add_ladder(sub):
     rd.add_argument("--env", required=True, metavar="ID")
     rd.add_argument("--config", type=Path, default=None)
     rd.add_argument("--out", required=True, type=Path, help="JSON file to write")
+    dn = lds.add_parser("idle", help="the do-nothing policy's returns (the action box's centre) on a rung's evaluation episodes")
+    dn.add_argument("--env", required=True, metavar="ID")
+    dn.add_argument("--config", type=Path, default=None)
+    dn.add_argument("--out", required=True, type=Path, help="JSON file to write")
     pp = lds.add_parser("ppo", help="our PPO on a rung (needs the 'control' extra)")
     pp.add_argument("--env", required=True, metavar="ID")
     pp.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
@@ -206,7 +215,7 @@ def _add_ladder(sub):
     rp.add_argument("--project", nargs=2, action="append", default=[], metavar=("TASK", "SUMMARY"),
                     help="a project task's main summary.json, shown as a rung (repeatable)")
     rp.add_argument("--positive-control", nargs="+", type=Path, default=[], metavar="RUN",
-                    help="the positive control's PPO runs on the humanoid (data/positive_control/main/seedN)")
+                    help="the positive control's PPO runs on the humanoid (data/positive_control/ppo/main/seedN)")
 
 
 def _page_parser(subparsers, name: str, help_text: str):
@@ -404,6 +413,16 @@ def _ladder(args) -> int:
         atomic_write_json(args.out, {"env": args.env, "dim": rung["dim"], "episodes": n, "seed": ev["seed"],
                                      "returns": returns, "mean_return": sum(returns) / n})
         return 0
+    if args.ladder_command == "idle":
+        from .core.files import atomic_write_json
+        from .tasks.external import idle_policy_returns
+
+        ev = cfg["ladder"]["learner"]["evaluation"]
+        returns = idle_policy_returns(env, ev["episodes"], ev["seed"])
+        atomic_write_json(args.out, {"env": args.env, "dim": rung["dim"], "episodes": ev["episodes"], "seed": ev["seed"],
+                                     "policy": "the centre of the action box at every step", "returns": returns,
+                                     "mean_return": sum(returns) / len(returns)})
+        return 0
     if args.ladder_command == "ppo":
         env.close()
         from .pipeline import positive_control as PC
@@ -488,6 +507,11 @@ def _dispatch(args) -> int:
                      baseline=args.baseline, variants={n: Path(p) for n, p in args.variant},
                      behaviours=args.behaviours, ladder=args.ladder, notice=_notice(args.notice),
                      control=args.control)
+        return 0
+    if args.command == "readme":
+        from .pipeline.readme import write_readme
+
+        print(f"{args.readme}: {'rewritten' if write_readme(args.readme, args.report) else 'already up to date'}")
         return 0
     if args.command == "costs":
         from .pipeline.costs import write_costs

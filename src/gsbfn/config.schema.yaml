@@ -871,8 +871,10 @@ properties:
       learns:
         description: >
           A method learns a rung within its budget when the lower end of the 95 % bootstrap interval of
-          (its mean final return - the random policy's mean return) exceeds margin x (reference -
-          random), the reference being the best of the rung's anchors and our PPO's mean.
+          (its mean final return - the baseline's mean return) exceeds margin x (reference - the
+          baseline's mean), the reference being the best of the rung's anchors and our PPO's mean, the
+          baseline the better of the random policy and the do-nothing policy (the action box's centre,
+          on the evaluation's episodes).
         type: object
         additionalProperties: false
         default: {}

@@ -180,16 +180,20 @@ def _ms(x) -> str:
 VERDICT_RULE = (
     "Verdicts, one rule for every row: a comparison of AE with A is **reproduced** when the paper's direction "
     "holds and the 95 % interval of the difference AE − A (bootstrap over runs; for success counts, Fisher's "
-    "exact test at p < 0.05) excludes no difference; **partly** when the direction holds but the interval "
+    "exact test at p < 0.05) excludes zero; **partly** when the direction holds but the interval "
     "includes 0 (p ≥ 0.05); **not reproduced** otherwise. A number that depends on a choice the paper leaves "
-    "open (e.g. the arena's size for basis counts) is **not comparable**. Success intervals are 95 % Wilson "
-    "intervals.")
+    "open (e.g. the arena's size for basis counts) is **not comparable**; a comparison on a task where neither "
+    "method learns is **no evidence** (a difference between two failures supports no claim about learning). "
+    "Success intervals are 95 % Wilson intervals; a Fisher p beside the paper's counts is ours, computed from "
+    "them (the paper gives no test).")
 
 
-def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: list, paper_counts=None) -> list[str]:
+def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: list, paper_counts=None,
+                 failed: str = "") -> list[str]:
     """The claims rows comparing AE with A: success counts with Wilson intervals and Fisher's
     test (when the paper compares them: paper_counts), then one row per (claim, paper, key,
-    description, larger_is_better) difference."""
+    description, larger_is_better) difference; failed: why neither method learns the task (then
+    every difference is **no evidence**, whichever way it points)."""
     L = ["| claim (paper) | paper | ours (95 % interval) | AE − A (95 % interval) or test | verdict |",
          "|---|---|---|---|---|"]
     if set(have) != {"a", "ae"}:
@@ -198,7 +202,7 @@ def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: l
     ci = {x: success_interval(k[x], runs[x]) for x in have}
     p = fisher_two_sided(k["ae"], runs["ae"], k["a"], runs["a"])
     n = paper_counts["runs"] if paper_counts else 0
-    paper = (f"AE {paper_counts['ae']}/{n}, A {paper_counts['a']}/{n} (Fisher p = "
+    paper = (f"AE {paper_counts['ae']}/{n}, A {paper_counts['a']}/{n} (our Fisher p from these counts: "
              f"{fisher_two_sided(paper_counts['ae'], n, paper_counts['a'], n):.4f})") if paper_counts else ""
     if k["ae"] / runs["ae"] > k["a"] / runs["a"]:
         v = "reproduced" if p < 0.05 else "partly"
@@ -210,8 +214,9 @@ def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: l
                  f"A {k['a']}/{runs['a']} [{ci['a'].low:.2f}, {ci['a'].high:.2f}] | Fisher p = {p:.4f} | **{v}** |")
     for claim, paper, key, desc, larger_better in diffs:
         d = ae_minus_a(m, key)
+        v = f"**no evidence**: {failed}" if failed else f"**{verdict(larger_better, d)}**"
         L.append(f"| {claim} | {paper} | {desc}: AE {statistic_interval(m['ae'][key], key).fmt()}, "
-                 f"A {statistic_interval(m['a'][key], key).fmt()} | {d.fmt()} | **{verdict(larger_better, d)}** |")
+                 f"A {statistic_interval(m['a'][key], key).fmt()} | {d.fmt()} | {v} |")
     return L
 
 
@@ -525,11 +530,12 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
         L += [f"**Scale:** these runs stop at trial {trials}, before the paper's trial {k_paper}; counts 'at trial "
               f"{k_paper}' below are at the last trial instead.", ""]
     L += [f"{sub} Claims", "", "The verdict rule is the one stated for the maze.", ""]
+    k = {x: sum(m[x]["success"]) for x in have}
+    failed = "" if any(k.values()) else f"neither method stands up (criterion `{crit}`)"
     L += claims_table(m, have, runs, crit, "stands up", [
         ("Fig. 11: AE-GSBFN needs fewer basis functions than A-GSBFN", "AE below A", "n_actor",
          "actor units after the last trial", False),
-    ])
-    k = {x: sum(m[x]["success"]) for x in have}
+    ], failed=failed)
     both = all(k[x] > 0 for x in have)
     L.append(f"| Both methods learn to stand up (criterion `{crit}`) | both succeeded | "
              + ", ".join(f"{x.upper()} {k[x]}/{runs[x]} {_wilson(k[x], runs[x])}" for x in have) + " | | "
@@ -539,13 +545,7 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
         vals = [v for v in (m[x].get(f"n_{net}_at_paper_trial") or []) if v is not None]
         return vals if vals else m[x][f"n_{net}"]
 
-    for x in have:
-        a, c = at_paper(x, "actor"), at_paper(x, "critic")
-        pa, pc = PAPER["humanoid_counts"]
-        L.append(f"| Basis functions at trial {k_paper} ({x.upper()}-GSBFN) | actor {pa}, critic {pc} | "
-                 f"actor {mean_interval(a).fmt()}, critic {mean_interval(c).fmt()} | | **not comparable**: "
-                 f"{'the runs stop before that trial; ' if trials < k_paper else ''}the count follows the exploration "
-                 f"noise, which the paper does not give |")
+    L.append(paper_count_row(m, have, at_paper, trials, k_paper))
     L += ["", "Success by each reading:", ""] + success_readings(m, have, runs)
     if behaviours is not None:
         L += ["", BEHAVIOURS_TEXT, ""] + behaviours_table([(reading, "—", behaviours)])
@@ -556,6 +556,7 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
     for x in have:
         f = m[x].get("first_stage_trial", {})
         L.append(f"| {x.upper()}-GSBFN | " + " | ".join(_stage_cell(f.get(str(st), [])) for st in (1, 2, 3)) + " |")
+    L += stage_iii_words(m, have, crit)
     if figures:
         L += ["", f"{sub} Figures", ""]
         L += figure_links(fig_rel, (("fig8_standup", "Fig. 8: learned motion"), ("fig9_model", "Fig. 9: the model"),
@@ -572,6 +573,38 @@ def humanoid_section(cfg: dict, s: dict, fig_rel: str, title: str = "Humanoid (S
                      f"{_timing(e, i)} |")
     L.append("")
     return L
+
+
+def paper_count_row(m: dict, have: list, at_paper, trials: int, k_paper: int) -> str:
+    """The paper's one unit count of the humanoid ("72 in both actor and critic networks" at trial
+    2922, in the story of Fig. 10): one row, since the paper names no method for it (nor the run)."""
+    pa, pc = PAPER["humanoid_counts"]
+    ours = "; ".join(f"{x.upper()} actor {mean_interval(at_paper(x, 'actor')).fmt()}, critic "
+                     f"{mean_interval(at_paper(x, 'critic')).fmt()}" for x in have)
+    return (f"| Basis functions at trial {k_paper} (the paper names no method) | actor {pa}, critic {pc} (one run, "
+            f"method not named) | {ours} | | **not comparable**: {'the runs stop before that trial; ' if trials < k_paper else ''}"
+            "the paper names neither the method nor the run, and the count follows the exploration noise, which the "
+            "paper does not give |")
+
+
+def stage_iii_words(m: dict, have: list, crit: str) -> list[str]:
+    """Why a method can reach stage iii in training yet count no success: the stage is read off the
+    training trials (with exploration noise), success off the criterion (`greedy_rollout`: the policy
+    without noise, after training)."""
+    out = []
+    for x in have:
+        reached = sum(f is not None for f in m[x].get("first_stage_trial", {}).get("3", []))
+        stands = sum(m[x]["success"])
+        if reached > stands:
+            out.append(f"{x.upper()}-GSBFN reaches stage iii in a training trial in {reached} of its "
+                       f"{len(m[x]['success'])} runs but succeeds in {stands}")
+    if not out:
+        return []
+    return ["", "; ".join(out) + f": a stage is read off the training trials, with the exploration noise on, while "
+            f"success (criterion `{crit}`) is read off the trained policy"
+            + (" without noise, after training" if crit == "greedy_rollout" else "")
+            + ". A training trial that stood once is not a policy that stands (the success table above reads "
+            "success the other ways too)."]
 
 
 HEADLINE = "## The claims at a glance"
@@ -604,6 +637,45 @@ def headline(sections: list[tuple[str, list[str]]], ladder: Path | None, control
 
         L.append(headline_row(control))
     return L + [""]
+
+
+BOTTOM_LINE = "## Bottom line"
+VERDICTS = ("reproduced", "partly", "not reproduced", "not comparable", "no evidence")
+
+
+def verdict_tally(headline_lines: list[str]) -> dict[str, int]:
+    """How many rows of the headline table carry each verdict (its last cell's bold word)."""
+    tally = dict.fromkeys(VERDICTS, 0)
+    for line in headline_lines:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 4 and cells[-1].startswith("**"):
+            word = cells[-1][2:].split("**", 1)[0]
+            if word in tally:  # (a row that tests no claim of the paper, e.g. the positive control's, is not one)
+                tally[word] += 1
+    return tally
+
+
+def bottom_line(headline_lines: list[str], sums: dict, grid: dict | None) -> list[str]:
+    """Three sentences (the README opens with the same): the tally of the headline's verdicts, the
+    sharpest finding (the fixed grid against both learners on the maze, when it does at least as well
+    as both), and what to run and read first."""
+    tally = verdict_tally(headline_lines)
+    n = sum(tally.values())
+    first = (f"Of the paper's {n} claims tested here, " + ", ".join(f"{v} {k}" for k, v in tally.items() if v)
+             + " ([the verdicts' rule](#claims), [the terms](../docs/glossary.md)).")
+    second = ""
+    if grid is not None and "maze" in sums and set(sums["maze"]["methods"]) >= {"a", "ae"}:
+        m = sums["maze"]["methods"]
+        kg, ng = sum(grid["success"]), len(grid["success"])
+        k = {x: sum(m[x]["success"]) for x in ("a", "ae")}
+        nn = {x: len(m[x]["success"]) for x in ("a", "ae")}
+        if all(kg / ng >= k[x] / nn[x] for x in k):
+            second = (f"The sharpest finding: on the maze the fixed grid the paper argues against reaches G in {kg}/{ng} "
+                      f"runs, A-GSBFN in {k['a']}/{nn['a']} and AE-GSBFN, the paper's method, in {k['ae']}/{nn['ae']} "
+                      f"(Fisher p = {fisher_two_sided(kg, ng, k['ae'], nn['ae']):.3f} for the grid against AE-GSBFN). ")
+    third = ("To check any of it, `snakemake -j2 paper` rebuilds every page and figure from the committed `data/` "
+             "without training; then read the report's [In short](#in-short).")
+    return [BOTTOM_LINE, "", first + " " + second + third, ""]
 
 
 def _seed_span(seeds: list[int]) -> str:
@@ -664,10 +736,13 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
         sections.append(("humanoid", humanoid_section(cfg, sums["humanoid"], fig_rel,
                                                       behaviours=None if behaviours is None else
                                                       json.loads(Path(behaviours).read_text()))))
-    L += headline(sections, ladder, control)
+    table = headline(sections, ladder, control)
+    grid = json.loads(Path(baseline).read_text())["methods"]["grid"] if baseline is not None else None
+    L += bottom_line(table, sums, grid)
+    L += table
     L += in_short(sums)
     if baseline is not None and "maze" in sums:
-        g = json.loads(Path(baseline).read_text())["methods"]["grid"]
+        g = grid
         L[-1:-1] = [f"- **fixed grid** (maze, the grid allocation the paper argues against): G reached in "
                     f"{sum(g['success'])}/{len(g['success'])} runs with {int(np.mean(g['n_actor']))} units per network, "
                     "placed before training; the humanoid's 8-D state would need "

@@ -181,3 +181,20 @@ def random_policy_returns(env: BoxTask, episodes: int, seed: int, action_seed: i
     """Returns of the random policy over `episodes` episodes reset with seeds seed, seed + 1, ...
     (a run's evaluation episodes): what "beats a random policy" is measured against."""
     return [float(r.sum()) for _, r in random_episodes(env, range(seed, seed + episodes), action_seed)]
+
+
+def idle_policy_returns(env: BoxTask, episodes: int, seed: int) -> list[float]:
+    """Returns of the do-nothing policy, the centre of the action box at every step (zero torque,
+    zero force), over `episodes` episodes reset with seeds seed, seed + 1, ... (a run's evaluation
+    episodes): a policy that has learned nothing but to keep still, which "learns" must also beat."""
+    out = []
+    for k in range(seed, seed + episodes):
+        env.reset(seed=int(k))
+        total, action = 0.0, np.zeros_like(np.asarray(env.u_max, dtype=float))
+        while True:
+            _, r, terminated, truncated, _ = env.step(action)
+            total += float(r)
+            if terminated or truncated:
+                break
+        out.append(total)
+    return out

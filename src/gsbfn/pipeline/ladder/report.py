@@ -58,17 +58,34 @@ def reference(rung: dict) -> tuple[float, str]:
     return max(cands, key=lambda c: c[0])
 
 
+BASELINE_NAMES = {"random": "the random policy", "idle": "the do-nothing policy"}
+
+
+def baseline(rung: dict) -> tuple[str, np.ndarray]:
+    """The policy that "learns" must beat: the better (by mean return) of the random policy and the
+    do-nothing policy (the action box's centre at every step), and its returns."""
+    cands = [(k, np.asarray(rung[k]["returns"], dtype=float)) for k in ("random", "idle") if k in rung]
+    return max(cands, key=lambda c: c[1].mean())
+
+
 def learns(rung: dict, method: str, margin: float, seed: int = 0) -> dict:
-    """The stated test: the 95 % interval of (mean final return - the random policy's mean) lies
-    above margin x (reference - random)."""
+    """The stated test: the lower end of the 95 % interval of (mean final return - the baseline's
+    mean) lies above margin x (reference - the baseline's mean), the baseline the better of the
+    random and the do-nothing policy (baseline()): over the runs alone for the do-nothing policy
+    (its mean over the runs' own evaluation episodes is a constant), over the runs and the random
+    policy's episodes for the random policy."""
     ref, _ = reference(rung)
-    rand = np.asarray(rung["random"]["returns"], dtype=float)
+    which, base = baseline(rung)
     final = np.asarray(rung["methods"][method]["final_return"], dtype=float)
-    gain = difference_interval(final, rand, seed=seed)
-    need = margin * (ref - rand.mean())
+    # The do-nothing policy is deterministic and played on the very episodes of each run's final return:
+    # its mean there is a constant, not a sample, so only the runs are resampled. The random policy's
+    # episodes are a sample of their own (other actions), resampled beside the runs.
+    gain = (mean_interval(final - base.mean(), seed=seed) if which == "idle"
+            else difference_interval(final, base, seed=seed))
+    need = margin * (ref - base.mean())
     ok = bool(np.isfinite(need) and need > 0 and gain.low > need)
-    return {"gain": gain, "need": need, "learns": ok,
-            "fraction": (final.mean() - rand.mean()) / (ref - rand.mean()) if ref > rand.mean() else float("nan")}
+    return {"gain": gain, "need": need, "learns": ok, "baseline": which,
+            "fraction": (final.mean() - base.mean()) / (ref - base.mean()) if ref > base.mean() else float("nan")}
 
 
 def _rows_by_dim(summary: dict) -> list[dict]:
@@ -93,8 +110,9 @@ def ae_minus_a(summary: dict, env: str) -> Estimate:
 
 # ---------------------------------------------------------------------- tables
 def returns_table(summary: dict) -> list[str]:
-    L = ["| rung | state dim | budget (env steps) | random policy | A-GSBFN | AE-GSBFN | fixed grid | our PPO | "
-         "RL Zoo (best published) | AE − A | verdict |", "|---" * 11 + "|"]
+    L = ["| rung | state dim | budget (env steps) | random policy | do-nothing policy | A-GSBFN | AE-GSBFN | fixed grid | "
+         "our PPO | RL Zoo (best published) | AE − A | verdict |", "|---" * 12 + "|"]
+    _, verdicts = learns_table(summary)
     for r in _rows_by_dim(summary):
         m = r["methods"]
         cell = {k: (f"{_est(final_return_interval(summary, r['env'], k))} ({len(m[k]['seeds'])})" if k in m else "–")
@@ -104,22 +122,24 @@ def returns_table(summary: dict) -> list[str]:
             else (f"{_n(zoo['score'])} ({zoo['algorithm']})" if zoo else "–")
         if "a" in m and "ae" in m:
             d = ae_minus_a(summary, r["env"])
-            diff, v = _est(d), f"**{verdict(True, d)}**"
+            diff, v = _est(d), f"**{rung_verdict(r['env'], d, verdicts)}**"
         else:
             diff = v = "–"
-        L.append(f"| {r['env']} | {r['dim']} | {r['budget']:,} | {_n(r['random']['mean_return'])} | {cell['a']} | "
+        idle = _n(r["idle"]["mean_return"]) if "idle" in r else "–"
+        L.append(f"| {r['env']} | {r['dim']} | {r['budget']:,} | {_n(r['random']['mean_return'])} | {idle} | {cell['a']} | "
                  f"{cell['ae']} | {cell['grid']} | {cell['ppo']} | {zoo_s} | {diff} | {v} |")
     return L
 
 
 def learns_table(summary: dict) -> tuple[list[str], dict]:
     margin = summary["learns"]["margin"]
-    L = ["| rung | state dim | reference (what it is) | needed gain over random | A-GSBFN | AE-GSBFN | fixed grid | "
-         "our PPO |", "|---" * 8 + "|"]
+    L = ["| rung | state dim | reference (what it is) | baseline (the better of random and do-nothing) | needed gain "
+         "over the baseline | A-GSBFN | AE-GSBFN | fixed grid | our PPO |", "|---" * 9 + "|"]
     verdicts: dict = {}
     for i, r in enumerate(_rows_by_dim(summary)):
         ref, what = reference(r)
-        need = margin * (ref - float(np.mean(r["random"]["returns"])))
+        which, base = baseline(r)
+        need = margin * (ref - float(base.mean()))
         cells = []
         for k in ("a", "ae", "grid", "ppo"):
             if k not in r["methods"]:
@@ -128,7 +148,8 @@ def learns_table(summary: dict) -> tuple[list[str], dict]:
             t = learns(r, k, margin, seed=i)
             verdicts.setdefault(k, {})[r["env"]] = t["learns"]
             cells.append(f"{'**yes**' if t['learns'] else 'no'}: {_est(t['gain'])}, {_n(100 * t['fraction'])} % of the way")
-        L.append(f"| {r['env']} | {r['dim']} | {_n(ref)} ({what}) | {_n(need)} | " + " | ".join(cells) + " |")
+        L.append(f"| {r['env']} | {r['dim']} | {_n(ref)} ({what}) | {_n(float(base.mean()))} ({BASELINE_NAMES[which]}) | "
+                 f"{_n(need)} | " + " | ".join(cells) + " |")
     return L, verdicts
 
 
@@ -278,10 +299,24 @@ def ae_against_a_words(summary: dict, verdicts: dict) -> list[str]:
     rows = [(r, ae_minus_a(summary, r["env"])) for r in _rows_by_dim(summary) if {"a", "ae"} <= set(r["methods"])]
     if not rows:
         return []
-    order = ("reproduced", "partly", "not reproduced")
-    rows = sorted(((r, d, verdict(True, d)) for r, d in rows), key=lambda x: order.index(x[2]))  # (stable: by dim within)
+    order = ("reproduced", "partly", "not reproduced", NO_EVIDENCE)
+    rows = sorted(((r, d, rung_verdict(r["env"], d, verdicts)) for r, d in rows),
+                  key=lambda x: order.index(x[2]))  # (stable: by dim within)
     parts = [f"{r['env']} ({r['dim']}-D) {_est(d)}: {v}{_learning_context(r['env'], verdicts)}" for r, d, v in rows]
     return ["- **AE − A** (the paper's claim that AE-GSBFN is the better, on tasks it never saw): " + "; ".join(parts) + "."]
+
+
+NO_EVIDENCE = "no evidence"
+"""The verdict on AE − A where neither method learns the rung: a difference between two failures
+supports no claim about learning, whichever way it points."""
+
+
+def rung_verdict(env: str, d: Estimate, verdicts: dict) -> str:
+    """AE − A on a rung by the report's rule, or NO_EVIDENCE where neither A-GSBFN nor AE-GSBFN learns it."""
+    a, ae = verdicts.get("a", {}).get(env), verdicts.get("ae", {}).get(env)
+    if a is False and ae is False:
+        return NO_EVIDENCE
+    return verdict(True, d)
 
 
 def _learning_context(env: str, verdicts: dict) -> str:
@@ -320,7 +355,8 @@ def humanoid_words(summary: dict, verdicts: dict, project: dict, positive_contro
             if k in verdicts and r["env"] in verdicts[k]:
                 t = learns(r, k, summary["learns"]["margin"])
                 said.append(f"{NAMES[k]} {'learns' if verdicts[k][r['env']] else 'does not learn'} "
-                            f"({_n(100 * t['fraction'])} % of the way from the random policy to the reference)")
+                            f"({_n(100 * t['fraction'])} % of the way from {BASELINE_NAMES[t['baseline']]} to the "
+                            "reference)")
         if "ppo" in verdicts and r["env"] in verdicts["ppo"]:
             said.append(f"our PPO {'learns' if verdicts['ppo'][r['env']] else 'does not learn'}")
         parts.append(f"on {r['env']} ({r['dim']}-D) " + ", ".join(said))
@@ -346,7 +382,7 @@ def _over_seeds(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
     """One column per rung (by state dimension): the learning curves (mean return of the episodes
-    ending in each fiftieth of the budget, mean and 95 % band over seeds; the random policy and the
+    ending in each fiftieth of the budget, mean and 95 % band over seeds; the random and do-nothing policies and the
     best published score as lines), and the actor's units."""
     from ..figures.common import METHOD_STYLE, plt, save
 
@@ -371,6 +407,9 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
             if ukey in cv:
                 bottom.plot(x, _over_seeds(cv[ukey])[0], color=st["color"], linestyle=st["linestyle"])
         top.axhline(r["random"]["mean_return"], color="#999999", linewidth=0.8, linestyle="--", label="random policy")
+        if "idle" in r:
+            top.axhline(r["idle"]["mean_return"], color="#555555", linewidth=0.8, linestyle=(0, (1, 2)),
+                        label="do-nothing policy")
         if r["anchors"]:
             best = max(r["anchors"], key=lambda a: a["score"])
             top.axhline(best["score"], color="#8e44ad", linewidth=0.8, linestyle=":", label=f"{best['algorithm']} (published)")
@@ -437,18 +476,24 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_cont
          "(the same episodes for every run, PPO's too); a run's final return is their mean. "
          + _seed_counts(lad_rungs, seeds),
          f"- **Learns** within its budget when the lower end of the 95 % bootstrap interval of (mean final return − "
-         f"the random policy's mean over its {lad_rungs[0]['random']['episodes']} episodes) exceeds {margin:g} × "
-         "(reference − random), the reference being the best of the published scores and our PPO's mean.",
+         "the baseline's mean) exceeds "
+         f"{margin:g} × (reference − the baseline's mean), the reference being the best of the published scores and "
+         "our PPO's mean, the baseline the better (by mean return) of the random policy (uniform actions, "
+         f"{lad_rungs[0]['random']['episodes']} episodes) and the do-nothing policy (the centre of the action box at "
+         "every step, on the evaluation's episodes): a policy that keeps still does not learn.",
          "- **AE − A** is judged by the main report's rule: *reproduced* when its 95 % interval lies above 0 (AE "
          "better, the paper's claim), *not reproduced* when below or when the estimate is not above 0, *partly* "
-         "when it straddles 0 with the estimate above.", "",
+         f"when it straddles 0 with the estimate above; *{NO_EVIDENCE}* on a rung where neither A-GSBFN nor AE-GSBFN "
+         "learns, whichever way the difference points: a difference between two failures supports no claim about "
+         "learning. A claim tested on several rungs takes the weakest verdict of the rungs that are not "
+         f"*{NO_EVIDENCE}* (*{NO_EVIDENCE}* when all are).", "",
          *cal_rows, "",
          "## Final return per rung", "",
          "Mean final return over the seeds with its 95 % bootstrap interval (number of runs in brackets).", "",
          *returns_table(summary), "",
          "## Does each method learn within its budget?", "",
-         "Per method: the verdict, the gain over the random policy with its 95 % interval, and how far the mean "
-         "got from the random policy to the reference.", "",
+         "Per method: the verdict, the gain over the baseline with its 95 % interval, and how far the mean "
+         "got from the baseline to the reference.", "",
          *learn_rows, "",
          "## Units and their growth against the state dimension", "",
          *units_table(summary), "",
@@ -501,6 +546,17 @@ def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> li
             + f" The rungs, the test, the costs and what they say about the humanoid: [{link}]({link}).", ""]
 
 
+def combined_verdict(verdicts: list[str]) -> str:
+    """One verdict for a claim tested on several rungs: the weakest of the rungs' verdicts, over the
+    rungs that can say anything (where at least one method learns); NO_EVIDENCE where none can. So
+    "partly" keeps its one meaning: the direction holds on every such rung, and on one of them the
+    interval includes 0."""
+    said = [v for v in verdicts if v != NO_EVIDENCE]
+    if not said:
+        return NO_EVIDENCE
+    return max(said, key=("reproduced", "partly", "not reproduced").index)
+
+
 def ladder_claim_row(summary_path: Path) -> str:
     """The headline's row for the paper's claim that AE-GSBFN "overcomes the curse of
     dimensionality": AE − A by the report's rule on every rung whose state is as large as the
@@ -512,12 +568,11 @@ def ladder_claim_row(summary_path: Path) -> str:
     parts, verdicts = [], []
     for r in big:
         d = ae_minus_a(summary, r["env"])
-        verdicts.append(verdict(True, d))
+        verdicts.append(rung_verdict(r["env"], d, learned))
         parts.append(f"{r['env']} ({r['dim']}-D) AE − A {_est(d)}: {verdicts[-1]}{_learning_context(r['env'], learned)}")
     if not big:
         return "| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned | no rung of 8 or more entries | **not tested** |"
-    overall = ("reproduced" if all(v == "reproduced" for v in verdicts)
-               else "not reproduced" if not any(v in ("reproduced", "partly") for v in verdicts) else "partly")
+    overall = combined_verdict(verdicts)
     return (f"| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned, with fewer units | "
             f"final return on Gymnasium tasks with published scores ([ladder.md](ladder.md)): {'; '.join(parts)} | "
             f"**{overall}** |")

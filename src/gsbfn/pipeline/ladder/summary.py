@@ -2,6 +2,7 @@
 
 The runs are found by the layout rules/ladder.smk writes under one root:
   {root}/{rung}/random.json                        the random policy's returns
+  {root}/{rung}/idle.json                          the do-nothing policy's (the action box's centre)
   {root}/{rung}/{method}/tuning.json               the tuning grid's table (gsbfn ladder select)
   {root}/{rung}/{method}/seed{N}/run.json, trials.csv   the evaluation runs (a, ae, grid)
   {root}/{rung}/ppo/seed{N}/run.json, episodes.csv      our PPO
@@ -160,10 +161,12 @@ def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dic
     for r in lad["rungs"]:
         rung = C.ladder_rung(cfg, r["env"])
         rand = _read_json(root / rung["env"] / "random.json")
+        idle = _read_json(root / rung["env"] / "idle.json")
         out = {k: rung[k] for k in ("env", "dim", "budget", "tuning_budget", "anchors")}
         out.update(threshold=rung.get("threshold"), threshold_from=rung.get("threshold_from", ""),
                    extra=rung.get("extra"), random={"mean_return": rand["mean_return"], "episodes": rand["episodes"],
                                                     "returns": rand["returns"]},
+                   idle={"mean_return": idle["mean_return"], "episodes": idle["episodes"], "returns": idle["returns"]},
                    methods={}, tuning={})
         curves[f"{rung['env']}__steps"] = np.linspace(0, rung["budget"], CURVE_BINS + 1)[1:]
         for m in C.ladder_methods(cfg, rung):
