@@ -416,8 +416,33 @@ def get_paper_outputs():
     return out
 
 
+def manifest_differences():
+    """One line naming every file of data/ that differs from data/manifest.json (changed, missing, or
+    not in it) and how to restore it; '' when they agree or there is no manifest (data/ still filling)."""
+    manifest = f"{DATA}/manifest.json"
+    if not os.path.exists(manifest):
+        return ""
+    from gsbfn.pipeline.data import check_manifest
+
+    diff = check_manifest(Path(DATA), Path(manifest))
+    if not diff:
+        return ""
+    kinds = {"changed": [], "missing": [], "not in the manifest": []}
+    for line in diff:
+        kind, _, path = line.partition(": ")
+        kinds[kind].append(f"{DATA}/{path}")
+    named = "; ".join(f"{k}: {', '.join(v)}" for k, v in kinds.items() if v)
+    return (f"{DATA}/ differs from {manifest}, so no page was rebuilt: {named}. `git checkout -- {DATA}/` restores "
+            f"the committed files (and `git clean -n {DATA}/` lists the extra ones); if the change is meant, "
+            f"`snakemake -j1 --allowed-rules data_manifest --forcerun data_manifest -- {manifest}` records it")
+
+
 def get_rebuild_outputs(wildcards):
-    """`snakemake paper`'s targets; without the default report's data it would train: it stops instead."""
+    """`snakemake paper`'s targets. It stops, before any job, where data/ differs from its manifest
+    (naming the files), and where the default report's data are missing (it would train)."""
+    differs = manifest_differences()
+    if differs:
+        raise WorkflowError(differs)
     missing = {g: missing_items(g) for g in PAPER_GROUPS["main"][1]}
     missing = [f"{g} ({len(m)} of its {len(data_items(g))} runs and files)" for g, m in missing.items() if m]
     if missing:

@@ -140,3 +140,41 @@ def test_runs_packed_at_another_revision_must_give_the_current_code_s_fingerprin
     (tmp_path / "run").mkdir()
     (tmp_path / "run" / "run.json").write_text(json.dumps({"code_revision": "abc+uncommitted"}))
     assert "cannot be checked out" in check_revisions("maze", [tmp_path / "run"], "x", now)[0]
+
+
+def test_a_changed_data_file_stops_the_rebuild_in_one_line_that_names_it(root, tmp_path):
+    """One byte flipped in a committed run, one file gone and one added: `snakemake -j2 paper` stops
+    before any job, in one line naming the three files and how to restore them, and no page, figure
+    or README is rewritten (the rebuild would otherwise fail inside an aggregate job on zlib's error)."""
+    from conftest import snakemake
+
+    if not (root / "data" / "manifest.json").exists():
+        pytest.skip("data/ has no manifest yet (it is being filled)")
+    tracked = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True, check=True)
+    copy = tmp_path / "clone"
+    for f in tracked.stdout.decode().split("\0"):
+        if f and (root / f).is_file():
+            (copy / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(root / f, copy / f)
+    flipped = copy / "data" / "maze" / "a" / "seed1" / "trials.csv.gz"
+    raw = bytearray(flipped.read_bytes())
+    raw[len(raw) // 2] ^= 0x01
+    flipped.write_bytes(bytes(raw))
+    (copy / "data" / "maze" / "ae" / "seed2" / "run.json").unlink()
+    (copy / "data" / "maze" / "notes.txt").write_text("not committed\n")
+    pages = [p for d in ("figures", "paper_report") for p in sorted((copy / d).rglob("*")) if p.is_file()]
+    pages.append(copy / "README.md")
+    before = {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in pages}
+    proc = snakemake(copy, copy, "-j2", "paper", timeout=300)
+    log = proc.stdout + proc.stderr
+    assert proc.returncode != 0, log[-2000:]
+    lines = [line.strip() for line in log.splitlines() if "differs from data/manifest.json" in line]
+    assert len(lines) == 1, log[-3000:]
+    line = lines[0]
+    assert line.startswith("data/ differs from data/manifest.json, so no page was rebuilt: ")
+    assert "changed: data/maze/a/seed1/trials.csv.gz" in line
+    assert "missing: data/maze/ae/seed2/run.json" in line
+    assert "not in the manifest: data/maze/notes.txt" in line
+    assert "`git checkout -- data/` restores the committed files" in line
+    assert "Job stats" not in log and "zlib" not in log and not (copy / "results" / "maze" / "summary.json").exists()
+    assert {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in pages} == before
