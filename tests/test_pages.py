@@ -61,3 +61,81 @@ def test_the_glossary_defines_the_terms_of_the_pages_and_they_link_to_it(root):
     assert any(t.startswith("stages") for t in defined)
     assert "docs/glossary.md" in (root / "README.md").read_text()
     assert "../docs/glossary.md" in (root / "paper_report" / "README.md").read_text()
+
+
+# ---------------------------------------------------------------------- quoted numbers
+# The pages whose quoted measurements are checked (a list, not a promise: a page joins it once its
+# numbers come from a generated table), and where a quoted number may come from.
+CHECKED_PAGES = ["README.md", "docs/pipeline.md", "docs/humanoid.md", "docs/ladder.md", "docs/data.md",
+                 "docs/determinism.md", "docs/cluster.md", "docs/speed.md", "docs/configuration.md",
+                 "docs/development.md", "docs/glossary.md"]
+GENERATED = ["paper_report/*.md", "benchmarks/results.md"]
+# A measurement: a number with a unit of time or size, or a bracketed interval of two numbers.
+MEASURE = re.compile(r"(?<![\w.\-/×])(\d[\d,]*(?:\.\d+)?)\s?(µs|ms|s|min|minutes|h|hours|core-hours|MB|GB)(?![\w/])")
+INTERVAL = re.compile(r"\[-?\d[\d,]*(?:\.\d+)?, -?\d[\d,]*(?:\.\d+)?\]")
+# Numbers that are settings or limits, not measurements, each with where it is set.
+SETTINGS = {
+    ("docs/humanoid.md", "2 ms"): "humanoid.env.physics_dt (config.yaml)",
+    ("docs/humanoid.md", "10 ms"): "humanoid.env.control_dt (config.yaml)",
+    ("docs/speed.md", "10 ms"): "the humanoid's control step, as above",
+    ("docs/cluster.md", "10 minutes"): "the SLURM runtime's margin (rules/common.smk)",
+    ("docs/cluster.md", "1000 MB"): "the SLURM memory request (rules/common.smk)",
+    ("docs/data.md", "30 MB"): "the budget of data/ (tests/test_committed_data.py)",
+    ("docs/data.md", "5 MB"): "the budget of the example recordings (tests/test_committed_data.py)",
+    ("docs/determinism.md", "[3.5, 4.0]"): "a bad goal in an example error message",
+}
+
+
+def _quoted(text: str) -> list[str]:
+    """The measurements a page quotes outside inline code and HTML comments (the comments of a
+    command block are prose, and checked)."""
+    text = re.sub(r"<!--.*?-->", "", text, flags=re.S)
+    text = re.sub(r"(?<!`)`[^`\n]+`(?!`)", "", text)
+    return [f"{m.group(1)} {m.group(2)}" for m in MEASURE.finditer(text)] + INTERVAL.findall(text)
+
+
+def _generated_text(root) -> str:
+    return "\n".join(p.read_text() for g in GENERATED for p in sorted(root.glob(g)))
+
+
+def test_a_measurement_is_found_in_text_and_a_stale_one_is_not():
+    assert _quoted("took 4.6 h, 553 µs per step and [64.2, 306.5] (`sleep 9 s`)\n```bash\n# 1 h 43 min\n```") == [
+        "4.6 h", "553 µs", "1 h", "43 min", "[64.2, 306.5]"]
+    assert _quoted("the 2-D task, 20 seeds, x1.21, 1e-8 m, version 3.11") == []
+
+
+def test_every_measurement_the_checked_pages_quote_is_in_a_generated_table(root):
+    """Costs, times, sizes and intervals quoted by the README and docs/ are those of a generated page
+    (paper_report/, benchmarks/results.md) or a setting named in SETTINGS: a number typed by hand
+    from an older run fails here."""
+    flat = _generated_text(root)
+    bench = _numbers((root / "benchmarks" / "results.md").read_text())
+    stale = []
+    for page in CHECKED_PAGES:
+        text = (root / page).read_text()
+        for q in _quoted(text):
+            if (page, q) in SETTINGS or q in flat or q.replace(" ", "") in flat:
+                continue
+            if page in ROUNDED_FROM_BENCHMARKS and _rounded_from(q, bench):
+                continue
+            stale.append(f"{page}: {q}")
+    assert not stale, stale
+
+
+# docs/speed.md quotes the benchmarks' tables rounded (benchmarks/results.md gives 227.0 where it
+# says 227 µs): its numbers must be those of the table at the digits it shows.
+ROUNDED_FROM_BENCHMARKS = {"docs/speed.md"}
+
+
+def _numbers(text: str) -> list[str]:
+    return re.findall(r"-?\d+(?:\.\d+)?", text.replace(",", ""))
+
+
+def _rounded_from(quoted: str, numbers: list[str]) -> bool:
+    """Whether a number of the table, rounded half up to the digits quoted, is the quoted one."""
+    from decimal import ROUND_HALF_UP, Decimal
+
+    value = Decimal(quoted.split()[0].replace(",", ""))
+    step = Decimal(1).scaleb(value.as_tuple().exponent)
+    return any(Decimal(n).quantize(step, rounding=ROUND_HALF_UP) == value for n in numbers
+               if abs(Decimal(n)) >= 1 or abs(value) < 1)
