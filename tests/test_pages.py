@@ -139,3 +139,32 @@ def _rounded_from(quoted: str, numbers: list[str]) -> bool:
     step = Decimal(1).scaleb(value.as_tuple().exponent)
     return any(Decimal(n).quantize(step, rounding=ROUND_HALF_UP) == value for n in numbers
                if abs(Decimal(n)) >= 1 or abs(value) < 1)
+
+
+# ---------------------------------------------------------------------- the README's commands
+# Every command line of the README's ```bash blocks, by how the tests run it: a command that is quick
+# runs in a test from a clean copy; one that is not (an install from the network, the whole suite, a
+# viewer) is named here with the reason, so that a new command cannot go unchecked.
+RUN_BY_TESTS = {"snakemake -j2 paper": ("tests/test_committed_data.py", '"-j2", "paper"')}
+NOT_RUN = {
+    "python3 -m venv .venv": "installs from PyPI (the files it names are checked by tests/test_docs.py)",
+    "pip install --extra-index-url": "installs from PyTorch's index",
+    "python -m pytest": "the suite itself",
+    "rerun data/recordings/": "opens the Rerun viewer (the recordings' files are checked by tests/test_docs.py)",
+}
+
+
+def test_every_readme_command_is_run_by_a_test_or_named_as_not_quick(root):
+    lines = []
+    for block in re.findall(r"```bash\n(.*?)```", (root / "README.md").read_text(), flags=re.S):
+        lines += [line.strip() for line in block.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+    assert lines
+    unclassified = [line for line in lines if line not in RUN_BY_TESTS and not any(line.startswith(k) for k in NOT_RUN)]
+    assert not unclassified, unclassified
+    for line in lines:
+        if line in RUN_BY_TESTS:
+            test, call = RUN_BY_TESTS[line]
+            assert call in (root / test).read_text(), (line, test)
+    # The venv is activated before the commands that assume it (snakemake, python).
+    setup = next(line for line in lines if line.startswith("python3 -m venv"))
+    assert setup.endswith(". .venv/bin/activate") and lines.index(setup) < lines.index("snakemake -j2 paper")

@@ -480,7 +480,8 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_cont
          f"{margin:g} × (reference − the baseline's mean), the reference being the best of the published scores and "
          "our PPO's mean, the baseline the better (by mean return) of the random policy (uniform actions, "
          f"{lad_rungs[0]['random']['episodes']} episodes) and the do-nothing policy (the centre of the action box at "
-         "every step, on the evaluation's episodes): a policy that keeps still does not learn.",
+         "every step, on the evaluation's episodes): a policy that keeps still does not learn "
+         "([glossary](../docs/glossary.md)).",
          "- **AE − A** is judged by the main report's rule: *reproduced* when its 95 % interval lies above 0 (AE "
          "better, the paper's claim), *not reproduced* when below or when the estimate is not above 0, *partly* "
          f"when it straddles 0 with the estimate above; *{NO_EVIDENCE}* on a rung where neither A-GSBFN nor AE-GSBFN "
