@@ -168,3 +168,10 @@ def test_every_readme_command_is_run_by_a_test_or_named_as_not_quick(root):
     # The venv is activated before the commands that assume it (snakemake, python).
     setup = next(line for line in lines if line.startswith("python3 -m venv"))
     assert setup.endswith(". .venv/bin/activate") and lines.index(setup) < lines.index("snakemake -j2 paper")
+
+
+def test_one_wilson_cell_for_every_page():
+    from gsbfn.pipeline.kit import success_cell, wilson_bracket
+
+    assert success_cell(13, 20) == "13/20 [0.43, 0.82]" and wilson_bracket(0, 20) == "[0.00, 0.16]"
+    assert success_cell(18, 20) == "18/20 [0.70, 0.97]"  # the report's maze counts

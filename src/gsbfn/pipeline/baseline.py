@@ -13,6 +13,7 @@ from ..core.files import atomic_write_bytes
 from .data import made_by, with_notice
 from ..core.paper import PAPER, PAPER_TRIAL
 from ..core.stats import fisher_two_sided, success_interval
+from .kit import success_cell
 from ..run.spec import humanoid_grid, maze_grid
 from ..tasks.humanoid import STATE_NAMES
 from .figures.common import ACTOR_COLOR, CRITIC_COLOR, METHOD_STYLE, plt, save
@@ -47,11 +48,10 @@ def baseline_section(cfg: dict, main_summary: dict, grid_summary: dict, fig_rel:
          "| method | units, actor / critic (mean ± s.d. over runs) | success [95 % Wilson] | Fisher p vs A-GSBFN | "
          "Fisher p vs AE-GSBFN |", "|---|---|---|---|---|"]
     for x in have:
-        ci = success_interval(k[x], n[x])
         ps = [("—" if y == x or y not in k else f"{fisher_two_sided(k[x], n[x], k[y], n[y]):.3f}") for y in ("a", "ae")]
         units = " / ".join(f"{np.mean(m[x][c]):.0f} ± {np.std(m[x][c], ddof=1) if n[x] > 1 else 0.0:.0f}"
                            for c in ("n_actor", "n_critic"))
-        L.append(f"| {LABEL[x]} | {units} | {k[x]}/{n[x]} [{ci.low:.2f}, {ci.high:.2f}] | {ps[0]} | {ps[1]} |")
+        L.append(f"| {LABEL[x]} | {units} | {success_cell(k[x], n[x])} | {ps[0]} | {ps[1]} |")
     h = humanoid_grid(cfg)
     hn = cfg["humanoid"]["network"]
     box = cfg["baseline"]["humanoid_box"]

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..core.files import atomic_write_bytes, atomic_write_json, read_trials_csv
 from ..core.stats import success_interval
+from .kit import success_cell
 from ..run.spec import humanoid_params, step_discount
 from ..tasks.humanoid import STATE_NAMES
 from .data import made_by, with_notice
@@ -142,9 +143,8 @@ def map_table(cells: list[dict]) -> list[str]:
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         for method, o in c["outcomes"].items():
-            ci = success_interval(o["stood"], o["runs"])
             L.append(f"| {c['name']} | {c['what']} | {_behaviour_cell(c['behaviours'])} | {method.upper()}-GSBFN | "
-                     f"{o['stood']}/{o['runs']} [{ci.low:.2f}, {ci.high:.2f}] | {o['stood_any_trial']}/{o['runs']} | "
+                     f"{success_cell(o['stood'], o['runs'])} | {o['stood_any_trial']}/{o['runs']} | "
                      f"{o['stood_last_tenth']:.3f} | {o['max_height_best']:.3f} / {o['max_height_last_tenth']:.3f} | "
                      f"{_stages(o)} | {o['n_actor']:.0f} | {o['steps_last_tenth']:.0f} | {_cost(o)} |")
     return L

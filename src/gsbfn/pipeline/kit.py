@@ -3,7 +3,7 @@ report and sensitivity.md, say) is one interval, not two draws of it."""
 
 from __future__ import annotations
 
-from ..core.stats import Estimate, difference_interval, mean_interval
+from ..core.stats import Estimate, difference_interval, mean_interval, success_interval
 
 STATISTIC_SEED = {"mean_return_last_tenth": 0, "mean_steps_last_tenth": 1, "n_actor": 2}
 """The bootstrap seed of each per-run statistic of a task summary's methods; every page draws
@@ -18,3 +18,14 @@ def statistic_interval(values, key: str) -> Estimate:
 def ae_minus_a(methods: dict, key: str) -> Estimate:
     """AE − A of the per-run statistic `key` (methods: a summary's `methods`), 95 % bootstrap."""
     return difference_interval(methods["ae"][key], methods["a"][key], seed=STATISTIC_SEED[key])
+
+
+def wilson_bracket(k: int, n: int) -> str:
+    """A success rate's 95 % Wilson interval as every page writes it: `[0.43, 0.82]`."""
+    e = success_interval(k, n)
+    return f"[{e.low:.2f}, {e.high:.2f}]"
+
+
+def success_cell(k: int, n: int) -> str:
+    """A success count with its Wilson interval, as every table writes it: `13/20 [0.43, 0.82]`."""
+    return f"{k}/{n} {wilson_bracket(k, n)}"

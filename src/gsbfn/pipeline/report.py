@@ -17,11 +17,11 @@ from ..core import config as C
 from ..core.files import atomic_write_bytes
 from ..core.paper import PAPER, PAPER_TRIAL
 from ..core.provenance import describe
-from ..core.stats import fisher_two_sided, mean_interval, success_interval, verdict
+from ..core.stats import fisher_two_sided, mean_interval, verdict
 from ..run.spec import humanoid_grid
 from .baseline import baseline_section
 from .data import with_notice
-from .kit import ae_minus_a, statistic_interval
+from .kit import ae_minus_a, statistic_interval, success_cell, wilson_bracket
 from .ladder.report import ladder_claim_row, learner_soundness_section
 from .figures.maze import pick_run
 
@@ -199,7 +199,6 @@ def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: l
     if set(have) != {"a", "ae"}:
         return L
     k = {x: sum(m[x]["success"]) for x in have}
-    ci = {x: success_interval(k[x], runs[x]) for x in have}
     p = fisher_two_sided(k["ae"], runs["ae"], k["a"], runs["a"])
     n = paper_counts["runs"] if paper_counts else 0
     paper = (f"AE {paper_counts['ae']}/{n}, A {paper_counts['a']}/{n} (our Fisher p from these counts: "
@@ -210,8 +209,8 @@ def claims_table(m: dict, have: list, runs: dict, crit: str, what: str, diffs: l
         v = "not reproduced"
     if paper_counts:
         L.append(f"| AE-GSBFN: {what} more often than A-GSBFN (criterion `{crit}`) | {paper} | "
-                 f"AE {k['ae']}/{runs['ae']} [{ci['ae'].low:.2f}, {ci['ae'].high:.2f}], "
-                 f"A {k['a']}/{runs['a']} [{ci['a'].low:.2f}, {ci['a'].high:.2f}] | Fisher p = {p:.4f} | **{v}** |")
+                 f"AE {success_cell(k['ae'], runs['ae'])}, "
+                 f"A {success_cell(k['a'], runs['a'])} | Fisher p = {p:.4f} | **{v}** |")
     for claim, paper, key, desc, larger_better in diffs:
         d = ae_minus_a(m, key)
         v = f"**no evidence**: {failed}" if failed else f"**{verdict(larger_better, d)}**"
@@ -239,9 +238,7 @@ def figure_links(fig_rel: str, figures: tuple) -> list[str]:
     return L
 
 
-def _wilson(k: int, n: int) -> str:
-    e = success_interval(k, n)
-    return f"[{e.low:.2f}, {e.high:.2f}]"
+_wilson = wilson_bracket
 
 
 def maze_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:

@@ -12,7 +12,7 @@ import numpy as np
 from ..core.files import atomic_write_bytes
 from ..core.stats import fisher_two_sided, success_interval
 from .data import made_by, with_notice
-from .kit import ae_minus_a
+from .kit import ae_minus_a, success_cell
 from .figures.common import METHOD_STYLE, plt, save
 
 
@@ -41,9 +41,8 @@ def write_sensitivity(base: dict[str, Path], variants: list[tuple[str, str, str,
         L += [f"## {task}", "", "| variant | what changes | AE success | A success | Fisher p | steps, last tenth: "
               "AE − A (95 % CI) | actor units AE / A | AE eliminations (actor) |", "|---|---|---|---|---|---|---|---|"]
         for r in rs:
-            wa, wb = success_interval(r["k"]["ae"], r["n"]["ae"]), success_interval(r["k"]["a"], r["n"]["a"])
-            L.append(f"| {r['name']} | {r['about']} | {r['k']['ae']}/{r['n']['ae']} [{wa.low:.2f}, {wa.high:.2f}] | "
-                     f"{r['k']['a']}/{r['n']['a']} [{wb.low:.2f}, {wb.high:.2f}] | {r['p']:.3f} | {r['steps'].fmt()} | "
+            L.append(f"| {r['name']} | {r['about']} | {success_cell(r['k']['ae'], r['n']['ae'])} | "
+                     f"{success_cell(r['k']['a'], r['n']['a'])} | {r['p']:.3f} | {r['steps'].fmt()} | "
                      f"{r['units']['ae']:.0f} / {r['units']['a']:.0f} | {r['elim']:.0f} |")
         L.append("")
     L += [f"![success per variant]({os.path.relpath(out_png, Path(out_md).parent)})", ""]

@@ -15,6 +15,7 @@ import numpy as np
 from ...core.config import ELIMINATION_KEYS, LADDER_GRID_IGNORES
 from ...core.files import atomic_write_bytes, read_trials_csv
 from ..data import made_by, with_notice
+from ..kit import wilson_bracket
 from ...core.provenance import describe
 from ...core.stats import Estimate, difference_interval, mean_interval, success_interval, verdict
 
@@ -254,7 +255,7 @@ def project_table(project: dict) -> list[str]:
         for k in ("a", "ae"):
             succ = m[k]["success"]
             e = success_interval(sum(succ), len(succ))
-            cells.append(f"{sum(succ)}/{len(succ)} ({e.value:.2f} [{e.low:.2f}, {e.high:.2f}])")
+            cells.append(f"{sum(succ)}/{len(succ)} ({e.value:.2f} {wilson_bracket(sum(succ), len(succ))})")
         units = " / ".join(_n(float(np.mean(m[k]["n_actor"]))) for k in ("a", "ae"))
         growth = " / ".join(f"{np.mean(m[k]['n_actor']) / m[k]['trials']:.3g}" for k in ("a", "ae"))
         L.append(f"| {PROJECT_NAMES[task]} | {PROJECT_DIMS[task]} | {m['a']['trials']:,} | {cells[0]} | {cells[1]} | "

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes, read_trials_csv
-from ...core.stats import success_interval
+from ..kit import success_cell
 from ..data import made_by, with_notice
 
 EPISODE_COLUMNS = ("episode", "env_steps", "steps", "return", "success", "fell", "max_height", "final_height",
@@ -229,7 +229,6 @@ def _gsbfn_rows(gsbfn_summary: Path | None) -> tuple[list[str], str]:
         if m is None:
             continue
         k, n = sum(m["success"]), len(m["success"])
-        e = success_interval(k, n)
         if f"{method}_success" in curves:
             stood = f"{float(np.mean(curves[f'{method}_success'])):.4f}"
             height = f"{float(np.max(curves[f'{method}_max_height'])):.3f}"
@@ -240,7 +239,7 @@ def _gsbfn_rows(gsbfn_summary: Path | None) -> tuple[list[str], str]:
             if "first_stage_trial" in m else "—"
         steps = f"{_mean(m['total_steps']) / 1e6:.2f} M"
         rows.append(f"| {label} (main runs, {m['trials']} trials) | `main` | Eq. (2)'s, humanoid.agent | — | {n} | "
-                    f"{k}/{n} [{e.low:.2f}, {e.high:.2f}] | "
+                    f"{success_cell(k, n)} | "
                     f"{stood} | {height} | {first} | {steps} | {_fmt_s(m['wall_time_s'])} |")
     return rows, f"GSBFN rows: `{gsbfn_summary}` (criterion {s['methods'][next(iter(s['methods']))]['criterion']})."
 
@@ -370,14 +369,13 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in R.items():
         n, k = len(r["seeds"]), sum(r["stands"])
-        e = success_interval(k, n)
         tr = r["training"]
         episodes = sum(t["episodes"] for t in tr)
         stood = f"{sum(t['episodes_stood'] for t in tr) / episodes:.4f}" if episodes else "—"
         heights = [t["max_height"] for t in tr if t["max_height"] is not None]
         reached = ", ".join(f"{sum(t['first_stage'][str(st)] is not None for t in tr)}/{n}" for st in STAGES)
         L.append(f"| {_label(r)} | `{r['reading']}` | {_objective(r)} | {_optimal_cell(r)} | {n} | "
-                 f"{k}/{n} [{e.low:.2f}, {e.high:.2f}] | {stood} | "
+                 f"{success_cell(k, n)} | {stood} | "
                  f"{f'{max(heights):.3f}' if heights else '—'} | {reached if heights else '—'} | "
                  f"{_mean(r['env_steps']) / 1e6:.2f} M | {_fmt_s(r['wall_time_s'])} |")
     grows, gnote = _gsbfn_rows(Path(gsbfn_summary) if gsbfn_summary is not None else None)
