@@ -85,7 +85,7 @@ def get_final_outputs():
     runs = [f"{d}/run.json" for t in TASKS for d in get_run_dirs(t)]
     runs += [f"{d}/run.json" for d in (get_baseline_run_dirs() if "maze" in TASKS else [])]
     runs += [f"{d}/run.json" for n in REPORT_VARIANTS for d in get_variant_run_dirs(n)]
-    return runs + get_paper_outputs() + [f"{DATA}/manifest.json"] + get_example_recordings()
+    return runs + get_paper_outputs() + get_readme_outputs() + [f"{DATA}/manifest.json"] + get_example_recordings()
 
 
 def get_result_summaries():
@@ -236,10 +236,10 @@ def get_ladder_run_dirs(env_id, method):
 
 
 def get_ladder_run_files():
-    """The evaluation runs, PPO's and the random policy's returns of every rung."""
+    """The evaluation runs, PPO's, and the random and do-nothing policies' returns of every rung."""
     out = []
     for r in LADDER_RUNGS:
-        out.append(f"{LADDER}/{r}/random.json")
+        out += [f"{LADDER}/{r}/random.json", f"{LADDER}/{r}/idle.json"]
         for m in get_ladder_methods(r) + ["ppo"]:
             out += [f"{d}/run.json" for d in get_ladder_run_dirs(r, m)]
     return out
@@ -312,7 +312,8 @@ def get_rung_tuning_runs(rung):
 
 
 def get_rung_json(rung):
-    return [f"{LADDER}/{rung}/random.json"] + [f"{LADDER}/{rung}/{m}/tuning.json" for m in get_ladder_methods(rung)]
+    return [f"{LADDER}/{rung}/random.json", f"{LADDER}/{rung}/idle.json"] + [
+        f"{LADDER}/{rung}/{m}/tuning.json" for m in get_ladder_methods(rung)]
 
 
 def prefix_of(path, rel):
@@ -410,21 +411,52 @@ FINGERPRINT_KINDS = list(TASKS) + (["gym"] if has_data("ladder") else [])
 def get_paper_outputs():
     """The default report, and every other report whose data are all in data/ (a fresh clone's
     committed ones), with the aggregates they read (missing in a fresh clone, so rebuilt)."""
-    out = list(PAPER_GROUPS["main"][0]) + get_result_summaries()
+    out = list(PAPER_GROUPS["main"][0]) + get_result_summaries() + [f"{REPORT}/costs.md"]
     for name, (files, groups) in PAPER_GROUPS.items():
         if name != "main" and has_data(name):
             out += files
     return out
 
 
+def manifest_differences():
+    """One line naming every file of data/ that differs from data/manifest.json (changed, missing, or
+    not in it) and how to restore it; '' when they agree or there is no manifest (data/ still filling)."""
+    manifest = f"{DATA}/manifest.json"
+    if not os.path.exists(manifest):
+        return ""
+    from gsbfn.pipeline.data import check_manifest
+
+    diff = check_manifest(Path(DATA), Path(manifest))
+    if not diff:
+        return ""
+    kinds = {"changed": [], "missing": [], "not in the manifest": []}
+    for line in diff:
+        kind, _, path = line.partition(": ")
+        kinds[kind].append(f"{DATA}/{path}")
+    named = "; ".join(f"{k}: {', '.join(v)}" for k, v in kinds.items() if v)
+    return (f"{DATA}/ differs from {manifest}, so no page was rebuilt: {named}. `git checkout -- {DATA}/` restores "
+            f"the committed files (and `git clean -n {DATA}/` lists the extra ones); if the change is meant, "
+            f"`snakemake -j1 --allowed-rules data_manifest --forcerun data_manifest -- {manifest}` records it")
+
+
 def get_rebuild_outputs(wildcards):
-    """`snakemake paper`'s targets; without the default report's data it would train: it stops instead."""
+    """`snakemake paper`'s targets. It stops, before any job, where data/ differs from its manifest
+    (naming the files), and where the default report's data are missing (it would train)."""
+    differs = manifest_differences()
+    if differs:
+        raise WorkflowError(differs)
     missing = {g: missing_items(g) for g in PAPER_GROUPS["main"][1]}
     missing = [f"{g} ({len(m)} of its {len(data_items(g))} runs and files)" for g, m in missing.items() if m]
     if missing:
         raise WorkflowError(f"snakemake paper rebuilds from {DATA}/, which lacks {', '.join(missing)}: "
                             "`snakemake -j2 fill_data` trains only what is missing and packs it there")
-    return get_paper_outputs()
+    return get_paper_outputs() + get_readme_outputs()
+
+
+def get_readme_outputs():
+    """The README's generated blocks, synced from the default report just rebuilt: only where the
+    README is beside it (the repository's checkout, not a configuration writing its report elsewhere)."""
+    return [f"{RESULTS}/readme.synced"] if REPORT == "paper_report" and os.path.exists("README.md") else []
 
 
 def get_data_groups():

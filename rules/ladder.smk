@@ -14,6 +14,16 @@ wildcard_constraints:
     cell=r"[a-z0-9][a-z0-9-]*",
 
 
+def get_ladder_pc_runs():
+    """The positive control's PPO runs of its first reading in data/, when the group is whole (else none)."""
+    ppo = [(reading, seeds) for learner, reading, seeds in PC_RUNS if learner == "ppo"]
+    if "humanoid" not in LADDER_PROJECT or not ppo:
+        return []
+    reading, seeds = ppo[0]
+    group = f"{DATA}/positive_control/ppo/{reading}"
+    return [f"{group}/seed{s}" for s in seeds] if is_complete(group) else []
+
+
 rule ladder_cell_config:
     # ladder.learner with one tuning cell laid over it: the cell's runs depend on this file alone.
     output:
@@ -114,6 +124,23 @@ rule ladder_random:
         "gsbfn ladder random --env {wildcards.rung} --config {input.config} --out {output} > {log} 2>&1"
 
 
+rule ladder_idle:
+    # The do-nothing policy's returns (the action box's centre) on the evaluation's episodes: "learns"
+    # is measured against the better of it and the random policy.
+    input:
+        config=ancient(f"{LADDER}/{{rung}}/config.yaml"),
+    params:
+        config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
+    output:
+        f"{LADDER}/{{rung}}/idle.json",
+    log:
+        f"{RESULTS}/logs/ladder/idle_{{rung}}.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn ladder idle --env {wildcards.rung} --config {input.config} --out {output} > {log} 2>&1"
+
+
 rule ladder_rung_config:
     # The rung and the evaluation settings: its PPO runs and random policy depend on this file alone.
     output:
@@ -202,18 +229,23 @@ rule ladder_report:
         curves=f"{LADDER}/curves.npz",
         project=[f"{RESULTS}/{t}/summary.json" for t in LADDER_PROJECT],
         notice=notice_for("gym", *LADDER_PROJECT),
+        # The positive control's PPO runs on the humanoid, where data/ holds them (what "In short" says of them).
+        positive_control=get_ladder_pc_runs(),
     output:
         table=report(f"{REPORT}/ladder.md", caption="../report/ladder.rst", category="Ladder"),
         figure=report(f"{FIGURES}/ladder.png", caption="../report/ladder.rst", category="Ladder"),
     params:
         project=" ".join(f"--project {t} {RESULTS}/{t}/summary.json" for t in LADDER_PROJECT),
+        positive_control=lambda w, input: f"--positive-control {' '.join(input.positive_control)}"
+        if input.positive_control else "",
     log:
         f"{RESULTS}/logs/ladder/report.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn ladder report --summary {input.summary} --curves {input.curves} {params.project}"
-        " --notice {input.notice} --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
+        " --notice {input.notice} {params.positive_control}"
+        " --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
 
 
 rule ladder:

@@ -85,18 +85,23 @@ def test_conda_env_pins_the_lock(root, locks):
 
 def test_the_readme_installs_from_the_lock(root):
     readme = (root / "README.md").read_text()
-    run_cmd, test_cmd = _readme_commands(readme)
-    assert "pip install -r requirements/run.txt" in run_cmd and "snakemake -j2" in run_cmd
-    assert "pip install -r requirements/test.txt" in test_cmd and "pytest" in test_cmd
-    for cmd in (run_cmd, test_cmd):
-        assert "pip install --no-deps -e ." in cmd  # the package itself, its dependencies from the lock
+    setup, test_cmd = _readme_commands(readme)
+    assert "pip install -r requirements/test.txt" in setup and "pip install --no-deps -e ." in setup  # the
+    assert setup.endswith(" && . .venv/bin/activate")  # package itself, its dependencies from the lock
+    assert test_cmd == "python -m pytest"
     assert "bash requirements/lock.sh" in readme  # how to refresh it
 
 
 def _readme_commands(readme: str) -> tuple[str, str]:
-    """The Quick start's two commands: the line after each numbered comment."""
+    """The Get started's set-up and test commands: the line after the comments numbered 1 and 3."""
     lines = readme.splitlines()
-    return tuple(lines[i + 1] for i, line in enumerate(lines) if re.match(r"# [12]\. ", line))
+    return tuple(lines[i + 1] for i, line in enumerate(lines) if re.match(r"# [13]\. ", line))
+
+
+def _ci_test_command(readme: str) -> str:
+    """The README's set-up and test commands as one line without activating the venv: CI's first."""
+    setup, test_cmd = _readme_commands(readme)
+    return setup.removesuffix(" && . .venv/bin/activate") + " && .venv/bin/" + test_cmd
 
 
 def test_every_rule_names_the_conda_env(root):
@@ -110,7 +115,7 @@ def test_ci_runs_the_readme_test_command(root):
     slow tier (`pytest -m slow`: the positive control, the ladder with its MuJoCo rungs and PPO, the
     real SLURM, ...) and the ladder's fast tests that the extras enable."""
     ci = (root / ".ci" / "run").read_text().strip().splitlines()
-    _, test_cmd = _readme_commands((root / "README.md").read_text())
+    test_cmd = _ci_test_command((root / "README.md").read_text())
     assert test_cmd in ci
     after = ci[ci.index(test_cmd) + 1:]
     extras = [line for line in after if "pytest" in line and not line.lstrip().startswith("#")]

@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from ...core.config import ELIMINATION_KEYS, LADDER_GRID_IGNORES
-from ...core.files import atomic_write_bytes
+from ...core.files import atomic_write_bytes, read_trials_csv
 from ..data import made_by, with_notice
+from ..kit import wilson_bracket
 from ...core.provenance import describe
 from ...core.stats import Estimate, difference_interval, mean_interval, success_interval, verdict
 
@@ -58,17 +59,34 @@ def reference(rung: dict) -> tuple[float, str]:
     return max(cands, key=lambda c: c[0])
 
 
+BASELINE_NAMES = {"random": "the random policy", "idle": "the do-nothing policy"}
+
+
+def baseline(rung: dict) -> tuple[str, np.ndarray]:
+    """The policy that "learns" must beat: the better (by mean return) of the random policy and the
+    do-nothing policy (the action box's centre at every step), and its returns."""
+    cands = [(k, np.asarray(rung[k]["returns"], dtype=float)) for k in ("random", "idle") if k in rung]
+    return max(cands, key=lambda c: c[1].mean())
+
+
 def learns(rung: dict, method: str, margin: float, seed: int = 0) -> dict:
-    """The stated test: the 95 % interval of (mean final return - the random policy's mean) lies
-    above margin x (reference - random)."""
+    """The stated test: the lower end of the 95 % interval of (mean final return - the baseline's
+    mean) lies above margin x (reference - the baseline's mean), the baseline the better of the
+    random and the do-nothing policy (baseline()): over the runs alone for the do-nothing policy
+    (its mean over the runs' own evaluation episodes is a constant), over the runs and the random
+    policy's episodes for the random policy."""
     ref, _ = reference(rung)
-    rand = np.asarray(rung["random"]["returns"], dtype=float)
+    which, base = baseline(rung)
     final = np.asarray(rung["methods"][method]["final_return"], dtype=float)
-    gain = difference_interval(final, rand, seed=seed)
-    need = margin * (ref - rand.mean())
+    # The do-nothing policy is deterministic and played on the very episodes of each run's final return:
+    # its mean there is a constant, not a sample, so only the runs are resampled. The random policy's
+    # episodes are a sample of their own (other actions), resampled beside the runs.
+    gain = (mean_interval(final - base.mean(), seed=seed) if which == "idle"
+            else difference_interval(final, base, seed=seed))
+    need = margin * (ref - base.mean())
     ok = bool(np.isfinite(need) and need > 0 and gain.low > need)
-    return {"gain": gain, "need": need, "learns": ok,
-            "fraction": (final.mean() - rand.mean()) / (ref - rand.mean()) if ref > rand.mean() else float("nan")}
+    return {"gain": gain, "need": need, "learns": ok, "baseline": which,
+            "fraction": (final.mean() - base.mean()) / (ref - base.mean()) if ref > base.mean() else float("nan")}
 
 
 def _rows_by_dim(summary: dict) -> list[dict]:
@@ -93,8 +111,9 @@ def ae_minus_a(summary: dict, env: str) -> Estimate:
 
 # ---------------------------------------------------------------------- tables
 def returns_table(summary: dict) -> list[str]:
-    L = ["| rung | state dim | budget (env steps) | random policy | A-GSBFN | AE-GSBFN | fixed grid | our PPO | "
-         "RL Zoo (best published) | AE − A | verdict |", "|---" * 11 + "|"]
+    L = ["| rung | state dim | budget (env steps) | random policy | do-nothing policy | A-GSBFN | AE-GSBFN | fixed grid | "
+         "our PPO | RL Zoo (best published) | AE − A | verdict |", "|---" * 12 + "|"]
+    _, verdicts = learns_table(summary)
     for r in _rows_by_dim(summary):
         m = r["methods"]
         cell = {k: (f"{_est(final_return_interval(summary, r['env'], k))} ({len(m[k]['seeds'])})" if k in m else "–")
@@ -104,22 +123,24 @@ def returns_table(summary: dict) -> list[str]:
             else (f"{_n(zoo['score'])} ({zoo['algorithm']})" if zoo else "–")
         if "a" in m and "ae" in m:
             d = ae_minus_a(summary, r["env"])
-            diff, v = _est(d), f"**{verdict(True, d)}**"
+            diff, v = _est(d), f"**{rung_verdict(r['env'], d, verdicts)}**"
         else:
             diff = v = "–"
-        L.append(f"| {r['env']} | {r['dim']} | {r['budget']:,} | {_n(r['random']['mean_return'])} | {cell['a']} | "
+        idle = _n(r["idle"]["mean_return"]) if "idle" in r else "–"
+        L.append(f"| {r['env']} | {r['dim']} | {r['budget']:,} | {_n(r['random']['mean_return'])} | {idle} | {cell['a']} | "
                  f"{cell['ae']} | {cell['grid']} | {cell['ppo']} | {zoo_s} | {diff} | {v} |")
     return L
 
 
 def learns_table(summary: dict) -> tuple[list[str], dict]:
     margin = summary["learns"]["margin"]
-    L = ["| rung | state dim | reference (what it is) | needed gain over random | A-GSBFN | AE-GSBFN | fixed grid | "
-         "our PPO |", "|---" * 8 + "|"]
+    L = ["| rung | state dim | reference (what it is) | baseline (the better of random and do-nothing) | needed gain "
+         "over the baseline | A-GSBFN | AE-GSBFN | fixed grid | our PPO |", "|---" * 9 + "|"]
     verdicts: dict = {}
     for i, r in enumerate(_rows_by_dim(summary)):
         ref, what = reference(r)
-        need = margin * (ref - float(np.mean(r["random"]["returns"])))
+        which, base = baseline(r)
+        need = margin * (ref - float(base.mean()))
         cells = []
         for k in ("a", "ae", "grid", "ppo"):
             if k not in r["methods"]:
@@ -128,7 +149,8 @@ def learns_table(summary: dict) -> tuple[list[str], dict]:
             t = learns(r, k, margin, seed=i)
             verdicts.setdefault(k, {})[r["env"]] = t["learns"]
             cells.append(f"{'**yes**' if t['learns'] else 'no'}: {_est(t['gain'])}, {_n(100 * t['fraction'])} % of the way")
-        L.append(f"| {r['env']} | {r['dim']} | {_n(ref)} ({what}) | {_n(need)} | " + " | ".join(cells) + " |")
+        L.append(f"| {r['env']} | {r['dim']} | {_n(ref)} ({what}) | {_n(float(base.mean()))} ({BASELINE_NAMES[which]}) | "
+                 f"{_n(need)} | " + " | ".join(cells) + " |")
     return L, verdicts
 
 
@@ -233,7 +255,7 @@ def project_table(project: dict) -> list[str]:
         for k in ("a", "ae"):
             succ = m[k]["success"]
             e = success_interval(sum(succ), len(succ))
-            cells.append(f"{sum(succ)}/{len(succ)} ({e.value:.2f} [{e.low:.2f}, {e.high:.2f}])")
+            cells.append(f"{sum(succ)}/{len(succ)} ({e.value:.2f} {wilson_bracket(sum(succ), len(succ))})")
         units = " / ".join(_n(float(np.mean(m[k]["n_actor"]))) for k in ("a", "ae"))
         growth = " / ".join(f"{np.mean(m[k]['n_actor']) / m[k]['trials']:.3g}" for k in ("a", "ae"))
         L.append(f"| {PROJECT_NAMES[task]} | {PROJECT_DIMS[task]} | {m['a']['trials']:,} | {cells[0]} | {cells[1]} | "
@@ -278,10 +300,24 @@ def ae_against_a_words(summary: dict, verdicts: dict) -> list[str]:
     rows = [(r, ae_minus_a(summary, r["env"])) for r in _rows_by_dim(summary) if {"a", "ae"} <= set(r["methods"])]
     if not rows:
         return []
-    order = ("reproduced", "partly", "not reproduced")
-    rows = sorted(((r, d, verdict(True, d)) for r, d in rows), key=lambda x: order.index(x[2]))  # (stable: by dim within)
+    order = ("reproduced", "partly", "not reproduced", NO_EVIDENCE)
+    rows = sorted(((r, d, rung_verdict(r["env"], d, verdicts)) for r, d in rows),
+                  key=lambda x: order.index(x[2]))  # (stable: by dim within)
     parts = [f"{r['env']} ({r['dim']}-D) {_est(d)}: {v}{_learning_context(r['env'], verdicts)}" for r, d, v in rows]
     return ["- **AE − A** (the paper's claim that AE-GSBFN is the better, on tasks it never saw): " + "; ".join(parts) + "."]
+
+
+NO_EVIDENCE = "no evidence"
+"""The verdict on AE − A where neither method learns the rung: a difference between two failures
+supports no claim about learning, whichever way it points."""
+
+
+def rung_verdict(env: str, d: Estimate, verdicts: dict) -> str:
+    """AE − A on a rung by the report's rule, or NO_EVIDENCE where neither A-GSBFN nor AE-GSBFN learns it."""
+    a, ae = verdicts.get("a", {}).get(env), verdicts.get("ae", {}).get(env)
+    if a is False and ae is False:
+        return NO_EVIDENCE
+    return verdict(True, d)
 
 
 def _learning_context(env: str, verdicts: dict) -> str:
@@ -293,7 +329,22 @@ def _learning_context(env: str, verdicts: dict) -> str:
             else f" (only {'A-GSBFN' if a else 'AE-GSBFN'} learns there)")
 
 
-def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
+def positive_control_words(runs: list[Path]) -> str:
+    """What the positive control's PPO runs on the humanoid did, exactly: training episodes that
+    stood (of how many, in how many runs) and trained policies that stand (the GSBFN runs' test)."""
+    if not runs:
+        return "for PPO on it see [positive_control.md](positive_control.md)."
+    stood, episodes, runs_stood, policies = 0, 0, 0, 0
+    for d in runs:
+        success = read_trials_csv(Path(d) / "episodes.csv")["success"]
+        stood, episodes = stood + int(np.sum(success)), episodes + len(success)
+        runs_stood += int(np.sum(success) > 0)
+        policies += int(bool(json.loads((Path(d) / "evaluation.json").read_text())["success"]))
+    return (f"our PPO's trained policies stand in {policies} of its {len(runs)} runs, and {stood} of its {episodes:,} "
+            f"training episodes stood ({runs_stood} of the runs had one) ([positive_control.md](positive_control.md)).")
+
+
+def humanoid_words(summary: dict, verdicts: dict, project: dict, positive_control: list[Path] | None = None) -> list[str]:
     """What the rungs of the humanoid's dimension say about its failure."""
     near = [r for r in _rows_by_dim(summary) if r["dim"] >= 8]
     if not near:
@@ -305,7 +356,8 @@ def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
             if k in verdicts and r["env"] in verdicts[k]:
                 t = learns(r, k, summary["learns"]["margin"])
                 said.append(f"{NAMES[k]} {'learns' if verdicts[k][r['env']] else 'does not learn'} "
-                            f"({_n(100 * t['fraction'])} % of the way from the random policy to the reference)")
+                            f"({_n(100 * t['fraction'])} % of the way from {BASELINE_NAMES[t['baseline']]} to the "
+                            "reference)")
         if "ppo" in verdicts and r["env"] in verdicts["ppo"]:
             said.append(f"our PPO {'learns' if verdicts['ppo'][r['env']] else 'does not learn'}")
         parts.append(f"on {r['env']} ({r['dim']}-D) " + ", ".join(said))
@@ -314,7 +366,7 @@ def humanoid_words(summary: dict, verdicts: dict, project: dict) -> list[str]:
         f" On the humanoid itself, A-GSBFN stood in {sum(hum['methods']['a']['success'])} of "
         f"{len(hum['methods']['a']['success'])} runs and AE-GSBFN in {sum(hum['methods']['ae']['success'])} of "
         f"{len(hum['methods']['ae']['success'])}, with about {_n(float(np.mean(hum['methods']['a']['n_actor'])))} "
-        "actor units; PPO stood it up in training ([positive_control.md](positive_control.md)).")
+        "actor units; " + positive_control_words(positive_control or []))
     return ["At the humanoid's state dimension, " + "; ".join(parts) + "." + stood]
 
 
@@ -331,7 +383,7 @@ def _over_seeds(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
     """One column per rung (by state dimension): the learning curves (mean return of the episodes
-    ending in each fiftieth of the budget, mean and 95 % band over seeds; the random policy and the
+    ending in each fiftieth of the budget, mean and 95 % band over seeds; the random and do-nothing policies and the
     best published score as lines), and the actor's units."""
     from ..figures.common import METHOD_STYLE, plt, save
 
@@ -356,6 +408,9 @@ def plot(summary: dict, curves_path: Path, out_png: Path) -> None:
             if ukey in cv:
                 bottom.plot(x, _over_seeds(cv[ukey])[0], color=st["color"], linestyle=st["linestyle"])
         top.axhline(r["random"]["mean_return"], color="#999999", linewidth=0.8, linestyle="--", label="random policy")
+        if "idle" in r:
+            top.axhline(r["idle"]["mean_return"], color="#555555", linewidth=0.8, linestyle=(0, (1, 2)),
+                        label="do-nothing policy")
         if r["anchors"]:
             best = max(r["anchors"], key=lambda a: a["score"])
             top.axhline(best["score"], color="#8e44ad", linewidth=0.8, linestyle=":", label=f"{best['algorithm']} (published)")
@@ -380,7 +435,7 @@ def _seed_counts(rungs: list[dict], seeds: list[int]) -> str:
     return text + "."
 
 
-def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
+def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_control: list[Path] | None = None) -> str:
     lad_rungs = _rows_by_dim(summary)
     learn_rows, verdicts = learns_table(summary)
     margin = summary["learns"]["margin"]
@@ -403,7 +458,7 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
          "RL Baselines3 Zoo's published scores (its `benchmark.md`: one run each, deterministic policy, \"not a "
          "quantitative benchmark\" in its own words) and our own PPO (Stable-Baselines3 with the Zoo's "
          "hyper-parameters, at the rung's budget).", "",
-         "## In short", "", *where_it_stops(summary, verdicts, project), "", *humanoid_words(summary, verdicts, project),
+         "## In short", "", *where_it_stops(summary, verdicts, project), "", *humanoid_words(summary, verdicts, project, positive_control),
          "", f"![Learning curves and units per rung]({figure_rel})", "",
          "## The protocol", "",
          "- **The state and M (Eq. 9).** s(t) is the env's observation. M = diag(C / spread_i), spread_i the standard "
@@ -422,18 +477,25 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
          "(the same episodes for every run, PPO's too); a run's final return is their mean. "
          + _seed_counts(lad_rungs, seeds),
          f"- **Learns** within its budget when the lower end of the 95 % bootstrap interval of (mean final return − "
-         f"the random policy's mean over its {lad_rungs[0]['random']['episodes']} episodes) exceeds {margin:g} × "
-         "(reference − random), the reference being the best of the published scores and our PPO's mean.",
+         "the baseline's mean) exceeds "
+         f"{margin:g} × (reference − the baseline's mean), the reference being the best of the published scores and "
+         "our PPO's mean, the baseline the better (by mean return) of the random policy (uniform actions, "
+         f"{lad_rungs[0]['random']['episodes']} episodes) and the do-nothing policy (the centre of the action box at "
+         "every step, on the evaluation's episodes): a policy that keeps still does not learn "
+         "([glossary](../docs/glossary.md)).",
          "- **AE − A** is judged by the main report's rule: *reproduced* when its 95 % interval lies above 0 (AE "
          "better, the paper's claim), *not reproduced* when below or when the estimate is not above 0, *partly* "
-         "when it straddles 0 with the estimate above.", "",
+         f"when it straddles 0 with the estimate above; *{NO_EVIDENCE}* on a rung where neither A-GSBFN nor AE-GSBFN "
+         "learns, whichever way the difference points: a difference between two failures supports no claim about "
+         "learning. A claim tested on several rungs takes the weakest verdict of the rungs that are not "
+         f"*{NO_EVIDENCE}* (*{NO_EVIDENCE}* when all are).", "",
          *cal_rows, "",
          "## Final return per rung", "",
          "Mean final return over the seeds with its 95 % bootstrap interval (number of runs in brackets).", "",
          *returns_table(summary), "",
          "## Does each method learn within its budget?", "",
-         "Per method: the verdict, the gain over the random policy with its 95 % interval, and how far the mean "
-         "got from the random policy to the reference.", "",
+         "Per method: the verdict, the gain over the baseline with its 95 % interval, and how far the mean "
+         "got from the baseline to the reference.", "",
          *learn_rows, "",
          "## Units and their growth against the state dimension", "",
          *units_table(summary), "",
@@ -454,12 +516,13 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str) -> str:
 
 
 def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: Path,
-                 project_summaries: dict[str, Path] | None = None, notice: str = "") -> None:
+                 project_summaries: dict[str, Path] | None = None, notice: str = "",
+                 positive_control: list[Path] | None = None) -> None:
     summary = json.loads(Path(summary_path).read_text())
     project = {t: json.loads(Path(p).read_text()) for t, p in (project_summaries or {}).items()}
     plot(summary, curves_path, out_png)
     rel = os.path.relpath(out_png, Path(out_md).parent)
-    atomic_write_bytes(out_md, with_notice(ladder_markdown(summary, project, rel), notice).encode())
+    atomic_write_bytes(out_md, with_notice(ladder_markdown(summary, project, rel, positive_control), notice).encode())
 
 
 def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> list[str]:
@@ -485,6 +548,17 @@ def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> li
             + f" The rungs, the test, the costs and what they say about the humanoid: [{link}]({link}).", ""]
 
 
+def combined_verdict(verdicts: list[str]) -> str:
+    """One verdict for a claim tested on several rungs: the weakest of the rungs' verdicts, over the
+    rungs that can say anything (where at least one method learns); NO_EVIDENCE where none can. So
+    "partly" keeps its one meaning: the direction holds on every such rung, and on one of them the
+    interval includes 0."""
+    said = [v for v in verdicts if v != NO_EVIDENCE]
+    if not said:
+        return NO_EVIDENCE
+    return max(said, key=("reproduced", "partly", "not reproduced").index)
+
+
 def ladder_claim_row(summary_path: Path) -> str:
     """The headline's row for the paper's claim that AE-GSBFN "overcomes the curse of
     dimensionality": AE − A by the report's rule on every rung whose state is as large as the
@@ -496,12 +570,11 @@ def ladder_claim_row(summary_path: Path) -> str:
     parts, verdicts = [], []
     for r in big:
         d = ae_minus_a(summary, r["env"])
-        verdicts.append(verdict(True, d))
+        verdicts.append(rung_verdict(r["env"], d, learned))
         parts.append(f"{r['env']} ({r['dim']}-D) AE − A {_est(d)}: {verdicts[-1]}{_learning_context(r['env'], learned)}")
     if not big:
         return "| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned | no rung of 8 or more entries | **not tested** |"
-    overall = ("reproduced" if all(v == "reproduced" for v in verdicts)
-               else "not reproduced" if not any(v in ("reproduced", "partly") for v in verdicts) else "partly")
+    overall = combined_verdict(verdicts)
     return (f"| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned, with fewer units | "
             f"final return on Gymnasium tasks with published scores ([ladder.md](ladder.md)): {'; '.join(parts)} | "
             f"**{overall}** |")

@@ -2,6 +2,7 @@
 
 The runs are found by the layout rules/ladder.smk writes under one root:
   {root}/{rung}/random.json                        the random policy's returns
+  {root}/{rung}/idle.json                          the do-nothing policy's (the action box's centre)
   {root}/{rung}/{method}/tuning.json               the tuning grid's table (gsbfn ladder select)
   {root}/{rung}/{method}/seed{N}/run.json, trials.csv   the evaluation runs (a, ae, grid)
   {root}/{rung}/ppo/seed{N}/run.json, episodes.csv      our PPO
@@ -142,6 +143,12 @@ def _check_selected(table: dict, runs: list[dict], where: Path):
                              "results/ and data/)")
 
 
+def tuning_runs(root: Path, envs: list[str]) -> list[dict]:
+    """The tuning runs' records ({root}/{rung}/tuning/{method}/{cell}/seed{N}/run.json): the page
+    names the code revisions of every run behind it, theirs too."""
+    return [_read_json(p) for env in envs for p in sorted((Path(root) / env / "tuning").glob("*/*/seed*/run.json"))]
+
+
 def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dict:
     """summary.json: per rung (in ladder.rungs' order), the random policy, the calibration, and per
     method the per-seed numbers and the tuning table; curves.npz: `{rung}__{method}__{return|n_actor}`
@@ -154,10 +161,12 @@ def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dic
     for r in lad["rungs"]:
         rung = C.ladder_rung(cfg, r["env"])
         rand = _read_json(root / rung["env"] / "random.json")
+        idle = _read_json(root / rung["env"] / "idle.json")
         out = {k: rung[k] for k in ("env", "dim", "budget", "tuning_budget", "anchors")}
         out.update(threshold=rung.get("threshold"), threshold_from=rung.get("threshold_from", ""),
                    extra=rung.get("extra"), random={"mean_return": rand["mean_return"], "episodes": rand["episodes"],
                                                     "returns": rand["returns"]},
+                   idle={"mean_return": idle["mean_return"], "episodes": idle["episodes"], "returns": idle["returns"]},
                    methods={}, tuning={})
         curves[f"{rung['env']}__steps"] = np.linspace(0, rung["budget"], CURVE_BINS + 1)[1:]
         for m in C.ladder_methods(cfg, rung):
@@ -178,7 +187,8 @@ def aggregate(cfg: dict, root: Path, out_summary: Path, out_curves: Path) -> dic
     summary = {"rungs": rungs, "seeds": seeds, "tuning_seeds": lad["tuning"]["seeds"],
                "tuning_grid": [list(a) for a in C.grid_axes(lad["tuning"]["grid"])], "learns": lad["learns"],
                "evaluation": lad["learner"]["evaluation"],
-               "code_revisions": sorted({r.get("code_revision", "unknown") for r in all_runs}),
+               "code_revisions": sorted({r.get("code_revision", "unknown")
+                                         for r in all_runs + tuning_runs(root, [r["env"] for r in rungs])}),
                "environments": distinct([environment(r) for r in all_runs if "machine" in r and isinstance(r["machine"], dict)])}
     atomic_write_bytes(out_curves, npz_bytes(curves))
     atomic_write_json(out_summary, summary)

@@ -1,0 +1,179 @@
+"""The pages say what the data say: the README's generated blocks are the committed report's, the
+bottom line tallies the headline's verdicts, and the glossary defines the terms the pages use."""
+
+import re
+
+from gsbfn.pipeline.readme import blocks, rebase, sync
+from gsbfn.pipeline.report import bottom_line, verdict_tally
+
+HEAD = ["## The claims at a glance", "", "| claim of the paper | the paper | ours | verdict |", "|---|---|---|---|"]
+
+
+def test_the_tally_counts_each_verdict_of_the_headline_once_and_no_other_row():
+    rows = ["| maze: a | p | o | **reproduced** |", "| maze: b | p | o | **not reproduced** |",
+            "| maze: c | p | o | **not reproduced** |", "| humanoid: d | p | o | **no evidence**: neither learns |",
+            "| humanoid: e | p | o | **not comparable**: the paper names no method |",
+            "| the humanoid as modelled is learnable | – | o | **undetermined**: no control stands it up |"]
+    tally = verdict_tally(HEAD + rows)
+    assert tally == {"reproduced": 1, "partly": 0, "not reproduced": 2, "not comparable": 1, "no evidence": 1}
+
+
+def test_the_bottom_line_is_three_sentences_with_the_tally_the_grid_and_the_first_step():
+    rows = ["| maze: a | p | o | **reproduced** |", "| maze: b | p | o | **partly** |"]
+    sums = {"maze": {"methods": {"a": {"success": [True] * 18 + [False] * 2},
+                                 "ae": {"success": [True] * 13 + [False] * 7}}}}
+    grid = {"success": [True] * 20}
+    text = bottom_line(HEAD + rows, sums, grid)[2]
+    assert text.startswith("Of the paper's 2 claims tested here, 1 reproduced, 1 partly (")
+    assert "reaches G in 20/20 runs, A-GSBFN in 18/20 and AE-GSBFN, the paper's method, in 13/20" in text
+    assert "(Fisher p = 0.008 for the grid against AE-GSBFN)" in text  # 20/20 against 13/20, two-sided
+    assert "`snakemake -j2 paper`" in text and "[In short](#in-short)" in text
+    assert len(re.findall(r"[.)] (?=[A-Z])", text)) == 2  # three sentences
+    # A grid that does worse than a learner is no "sharpest finding".
+    worse = bottom_line(HEAD + rows, sums, {"success": [True] * 15 + [False] * 5})[2]
+    assert "fixed grid" not in worse and worse.count(". ") == 1
+
+
+def test_links_of_a_block_are_rebased_from_the_report_to_the_root():
+    assert rebase("[a](ladder.md) [b](#claims) [c](../docs/glossary.md) [d](https://x.org/y)", "paper_report") == (
+        "[a](paper_report/ladder.md) [b](paper_report/README.md#claims) [c](docs/glossary.md) [d](https://x.org/y)")
+
+
+def test_the_readme_s_generated_blocks_are_the_committed_report_s(root):
+    """`gsbfn readme` (run by `snakemake -j2 paper`) would not change the README: its bottom line and
+    headline are the report's, to the character."""
+    readme = (root / "README.md").read_text()
+    report = (root / "paper_report" / "README.md").read_text()
+    got = blocks(report)
+    assert got["bottom line"].startswith("Of the paper's ") and got["headline"].startswith("| claim of the paper |")
+    assert sync(readme, report) == readme
+    # The README opens with the bottom line: before the first list, table or command.
+    first = readme.index("<!-- bottom line:")
+    assert all(readme.find(mark) > first for mark in ("\n- ", "\n|", "```"))
+
+
+def test_the_glossary_defines_the_terms_of_the_pages_and_they_link_to_it(root):
+    glossary = (root / "docs" / "glossary.md").read_text()
+    defined = {t.lower() for t in re.findall(r"^- \*\*([^*]+)\*\*", glossary, flags=re.M)}
+    for term in ("reading", "cell", "rung", "sitting", "faithful", "main runs", "learns", "last tenth",
+                 "do-nothing policy", "reproduced", "partly", "not reproduced", "not comparable", "no evidence"):
+        assert term in defined, term
+    assert any(t.startswith("stages") for t in defined)
+    assert "docs/glossary.md" in (root / "README.md").read_text()
+    assert "../docs/glossary.md" in (root / "paper_report" / "README.md").read_text()
+
+
+# ---------------------------------------------------------------------- quoted numbers
+# The pages whose quoted measurements are checked (a list, not a promise: a page joins it once its
+# numbers come from a generated table), and where a quoted number may come from.
+CHECKED_PAGES = ["README.md", "docs/pipeline.md", "docs/humanoid.md", "docs/ladder.md", "docs/data.md",
+                 "docs/determinism.md", "docs/cluster.md", "docs/speed.md", "docs/configuration.md",
+                 "docs/development.md", "docs/glossary.md"]
+GENERATED = ["paper_report/*.md", "benchmarks/results.md"]
+# A measurement: a number with a unit of time or size, or a bracketed interval of two numbers.
+MEASURE = re.compile(r"(?<![\w.\-/×])(\d[\d,]*(?:\.\d+)?)\s?(µs|ms|s|min|minutes|h|hours|core-hours|MB|GB)(?![\w/])")
+INTERVAL = re.compile(r"\[-?\d[\d,]*(?:\.\d+)?, -?\d[\d,]*(?:\.\d+)?\]")
+# Numbers that are settings or limits, not measurements, each with where it is set.
+SETTINGS = {
+    ("docs/humanoid.md", "2 ms"): "humanoid.env.physics_dt (config.yaml)",
+    ("docs/humanoid.md", "10 ms"): "humanoid.env.control_dt (config.yaml)",
+    ("docs/speed.md", "10 ms"): "the humanoid's control step, as above",
+    ("docs/cluster.md", "10 minutes"): "the SLURM runtime's margin (rules/common.smk)",
+    ("docs/cluster.md", "1000 MB"): "the SLURM memory request (rules/common.smk)",
+    ("docs/data.md", "30 MB"): "the budget of data/ (tests/test_committed_data.py)",
+    ("docs/data.md", "5 MB"): "the budget of the example recordings (tests/test_committed_data.py)",
+    ("docs/determinism.md", "[3.5, 4.0]"): "a bad goal in an example error message",
+    ("docs/humanoid.md", "2.5 s"): "positive_control.cma.horizon_s (config.yaml)",
+    ("docs/development.md", "10 minutes"): "the fast tier's budget (its time: printed by .ci/run)",
+}
+
+
+def _quoted(text: str) -> list[str]:
+    """The measurements a page quotes outside inline code and HTML comments (the comments of a
+    command block are prose, and checked)."""
+    text = re.sub(r"<!--.*?-->", "", text, flags=re.S)
+    text = re.sub(r"(?<!`)`[^`\n]+`(?!`)", "", text)
+    return [f"{m.group(1)} {m.group(2)}" for m in MEASURE.finditer(text)] + INTERVAL.findall(text)
+
+
+def _generated_text(root) -> str:
+    return "\n".join(p.read_text() for g in GENERATED for p in sorted(root.glob(g)))
+
+
+def test_a_measurement_is_found_in_text_and_a_stale_one_is_not():
+    assert _quoted("took 4.6 h, 553 µs per step and [64.2, 306.5] (`sleep 9 s`)\n```bash\n# 1 h 43 min\n```") == [
+        "4.6 h", "553 µs", "1 h", "43 min", "[64.2, 306.5]"]
+    assert _quoted("the 2-D task, 20 seeds, x1.21, 1e-8 m, version 3.11") == []
+
+
+def test_every_measurement_the_checked_pages_quote_is_in_a_generated_table(root):
+    """Costs, times, sizes and intervals quoted by the README and docs/ are those of a generated page
+    (paper_report/, benchmarks/results.md) or a setting named in SETTINGS: a number typed by hand
+    from an older run fails here."""
+    flat = _generated_text(root)
+    bench = _numbers((root / "benchmarks" / "results.md").read_text())
+    stale = []
+    for page in CHECKED_PAGES:
+        text = (root / page).read_text()
+        for q in _quoted(text):
+            if (page, q) in SETTINGS or q in flat or q.replace(" ", "") in flat:
+                continue
+            if page in ROUNDED_FROM_BENCHMARKS and _rounded_from(q, bench):
+                continue
+            stale.append(f"{page}: {q}")
+    assert not stale, stale
+
+
+# docs/speed.md quotes the benchmarks' tables rounded (benchmarks/results.md gives 227.0 where it
+# says 227 µs): its numbers must be those of the table at the digits it shows.
+ROUNDED_FROM_BENCHMARKS = {"docs/speed.md"}
+
+
+def _numbers(text: str) -> list[str]:
+    return re.findall(r"-?\d+(?:\.\d+)?", text.replace(",", ""))
+
+
+def _rounded_from(quoted: str, numbers: list[str]) -> bool:
+    """Whether a number of the table, rounded half up to the digits quoted, is the quoted one."""
+    from decimal import ROUND_HALF_UP, Decimal
+
+    value = Decimal(quoted.split()[0].replace(",", ""))
+    step = Decimal(1).scaleb(value.as_tuple().exponent)
+    return any(Decimal(n).quantize(step, rounding=ROUND_HALF_UP) == value for n in numbers
+               if abs(Decimal(n)) >= 1 or abs(value) < 1)
+
+
+# ---------------------------------------------------------------------- the README's commands
+# Every command line of the README's ```bash blocks, by how the tests run it: a command that is quick
+# runs in a test from a clean copy; one that is not (an install from the network, the whole suite, a
+# viewer) is named here with the reason, so that a new command cannot go unchecked.
+RUN_BY_TESTS = {"snakemake -j2 paper": ("tests/test_committed_data.py", '"-j2", "paper"')}
+NOT_RUN = {
+    "python3 -m venv .venv": "installs from PyPI (the files it names are checked by tests/test_docs.py)",
+    "pip install --extra-index-url": "installs from PyTorch's index",
+    "python -m pytest": "the suite itself",
+    "rerun data/recordings/": "opens the Rerun viewer (the recordings' files are checked by tests/test_docs.py)",
+}
+
+
+def test_every_readme_command_is_run_by_a_test_or_named_as_not_quick(root):
+    lines = []
+    for block in re.findall(r"```bash\n(.*?)```", (root / "README.md").read_text(), flags=re.S):
+        lines += [line.strip() for line in block.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+    assert lines
+    unclassified = [line for line in lines if line not in RUN_BY_TESTS and not any(line.startswith(k) for k in NOT_RUN)]
+    assert not unclassified, unclassified
+    for line in lines:
+        if line in RUN_BY_TESTS:
+            test, call = RUN_BY_TESTS[line]
+            assert call in (root / test).read_text(), (line, test)
+    # The venv is activated before the commands that assume it (snakemake, python).
+    setup = next(line for line in lines if line.startswith("python3 -m venv"))
+    assert setup.endswith(". .venv/bin/activate") and lines.index(setup) < lines.index("snakemake -j2 paper")
+
+
+def test_one_wilson_cell_for_every_page():
+    from gsbfn.pipeline.kit import success_cell, wilson_bracket
+
+    assert success_cell(13, 20) == "13/20 [0.43, 0.82]" and wilson_bracket(0, 20) == "[0.00, 0.16]"
+    assert success_cell(18, 20) == "18/20 [0.70, 0.97]"  # the report's maze counts
