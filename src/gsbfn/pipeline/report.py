@@ -557,8 +557,9 @@ def _seed_span(seeds: list[int]) -> str:
     return f"{seeds[0]}-{seeds[-1]} ({len(seeds)})" if len(seeds) > 1 else f"{seeds[0]} (1)"
 
 
-def in_short(sums: dict) -> list[str]:
-    """The headline numbers in a sentence each, computed like the tables below."""
+def in_short(sums: dict, control: Path | None = None) -> list[str]:
+    """The headline numbers in a sentence each, computed like the tables below, and the positive
+    control's bottom line (whose failure the humanoid rows are) where its summary is given."""
     L = ["## In short", ""]
     for task, what, paper in (("maze", "reached G", "the paper: AE 18/20, A 9/20"),
                               ("humanoid", "stood up", "the paper: both methods succeeded")):
@@ -572,6 +573,12 @@ def in_short(sums: dict) -> list[str]:
         L.append(f"- **{task}** ({m['ae']['trials']} trials per run): AE-GSBFN {what} in {k['ae']}/{n['ae']} runs, "
                  f"A-GSBFN in {k['a']}/{n['a']} (Fisher p = {p:.3f}; {paper}); the actor ends with "
                  f"{units['ae']:.0f} units under AE-GSBFN and {units['a']:.0f} under A-GSBFN.")
+    if control is not None:
+        from .positive_control import summary as PS
+
+        s = json.loads(Path(control).read_text())
+        L.append("- **positive control** ([positive_control.md](positive_control.md)): "
+                 + " ".join(PS.in_short(s)))
     L.append("")
     return L
 
@@ -615,7 +622,7 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
     grid = json.loads(Path(baseline).read_text())["methods"]["grid"] if baseline is not None else None
     L += bottom_line(table, sums, grid)
     L += table
-    L += in_short(sums)
+    L += in_short(sums, control)
     if baseline is not None and "maze" in sums:
         g = grid
         L[-1:-1] = [f"- **fixed grid** (maze, the grid allocation the paper argues against): G reached in "
