@@ -232,7 +232,7 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
     - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
     - {learner: cma, reading: main, seeds: 1}
-    - {learner: cma, reading: rate-gl-s-dmax, seeds: 1}
+    - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
 
 ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbfn train --env ID`: GSBFN on Gymnasium tasks
   learner:           # one rule for a task the paper never saw (see the schema): s(t) = the observation,

@@ -430,8 +430,10 @@ def test_a_row_whose_objective_ranks_falling_first_is_marked(runs, tmp_path):
         (tmp_path / "s2.json").write_text(json.dumps(s))
         row = PS.headline_row(tmp_path / "s2.json")
         assert row.startswith("| humanoid: the humanoid as modelled is learnable (not a claim of the paper")
-        assert "trained control policies that stand: PPO `main` " in row and f"ARS `main` {int(stands)}/1" in row
-        assert ("**yes**: a control stands it up (PPO under `main`, ARS under `main`)" in row) == stands
+        assert "controls that stand (a trained policy; the search: its best plan): PPO `main` " in row
+        assert f"ARS `main` {int(stands)}/1" in row
+        assert ("**yes, under `main`**: a control stands it up (PPO under `main` (1 of 1 seed), ARS under `main` (1 of "
+                "1 seed)), so the GSBFN learners' failure under that reading is the method's." in row) == stands
         assert ("**undetermined**" in row) == (not stands)
 
 
@@ -514,3 +516,21 @@ def test_open_loop_row_says_whether_the_reward_alone_stands_it_up(open_loop, run
         assert ("**undetermined, leaning to the model**" in row) == (not cma_stands)
         short = " ".join(PS.in_short(s))
         assert ("the task is solvable as modelled" in short) == cma_stands
+
+
+def test_learnable_under_one_reading_says_what_the_controls_did_under_main(tmp_path):
+    """A control that stands under another reading settles that reading, not the GSBFN main runs'."""
+    def row(learner, reading, stands):
+        return {"learner": learner, "algorithm": learner, "reading": reading, "stands": stands, "behaviours": None,
+                "training": [{"max_height": 0.3}] * len(stands)}
+
+    s = {"rows": {"ars/rate": row("ars", "rate", [True, False]), "ppo/main": row("ppo", "main", [False] * 3)}}
+    s["verdict"] = PS.verdict(s)
+    (tmp_path / "s.json").write_text(json.dumps(s))
+    cell = PS.headline_row(tmp_path / "s.json")
+    assert "**yes, under `rate`**: a control stands it up (ARS under `rate` (1 of 2 seeds))" in cell
+    assert "Under `main`, the GSBFN main runs' reading, no control stands (PPO 0/3)" in cell
+    assert "Under `main`" in PS.in_short(s)[0]
+    s["rows"]["ppo/main"]["stands"] = [True, False, False]
+    s["verdict"] = PS.verdict(s)
+    assert "Under `main`" not in PS.in_short(s)[0]  # a control stood there too

@@ -770,7 +770,7 @@ properties:
           - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
           - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
           - {learner: cma, reading: main, seeds: 1}
-          - {learner: cma, reading: rate-gl-s-dmax, seeds: 1}
+          - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
   ladder:
     description: >
       `gsbfn train --env ID` and `snakemake -j2 ladder` (paper_report/ladder.md): A-GSBFN and

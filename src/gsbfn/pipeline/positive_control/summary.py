@@ -311,11 +311,10 @@ def in_short(s: dict) -> list[str]:
     R = ordered_rows(s)
     lines = []
     if v["learnable"] == "yes":
-        where = "; ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({sum(R[n]['stands'])}/{len(R[n]['stands'])})"
-                          for n in v["stood"])
-        lines.append(f"**The humanoid as modelled is learnable**: a trained control policy stands it up from the "
-                     f"sitting start ({where}), so where GSBFN does not under the same reading, the failure is the "
-                     "method's.")
+        where = "; ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({_seeds_stood(R[n])})" for n in v["stood"])
+        lines.append(f"**The humanoid as modelled is learnable** under {_readings(R, v['stood'])}: a trained control "
+                     f"policy stands it up from the sitting start ({where}), so where GSBFN does not under the same "
+                     f"reading, the failure is the method's.{_main_caveat(R, v['stood'])}")
     else:
         close = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({h:.3f} m)"
                           for n, h in zip(v["closest"], v["closest_heights"]))
@@ -346,6 +345,28 @@ def in_short(s: dict) -> list[str]:
     return lines
 
 
+def _seeds_stood(r: dict) -> str:
+    k, n = sum(r["stands"]), len(r["stands"])
+    return f"{k} of {_count(n, 'seed')}"
+
+
+def _readings(R: dict, names: list[str]) -> str:
+    return ", ".join(f"`{x}`" for x in dict.fromkeys(R[n]["reading"] for n in names))
+
+
+def _main_caveat(R: dict, stood: list[str]) -> str:
+    """What the controls did under `main`, the GSBFN main runs' reading, where none of them stood."""
+    if any(R[n]["reading"] == "main" for n in stood):
+        return ""
+    at_main = [r for r in R.values() if r["reading"] == "main"]
+    if not at_main:
+        return " No control ran under `main`, the GSBFN main runs' reading."
+    cells = ", ".join(f"{_label(r)} {sum(r['stands'])}/{len(r['stands'])}"
+                      + (" (its objective ranks falling first)" if optimal(r) == "fall" else "") for r in at_main)
+    return (f" Under `main`, the GSBFN main runs' reading, no control stands ({cells}): whose failure their 0/20 is "
+            "there is not settled by the controls.")
+
+
 def headline_row(summary_path: str | Path) -> str:
     """The main report's headline row "the humanoid as modelled is learnable", from the controls'
     verdict: not a claim of the paper, but what its humanoid rows rest on (whose failure a GSBFN
@@ -354,9 +375,9 @@ def headline_row(summary_path: str | Path) -> str:
     v, R = s.get("verdict") or verdict(s), ordered_rows(s)
     cells = "; ".join(f"{_label(r)} `{r['reading']}` {sum(r['stands'])}/{len(r['stands'])}" for r in R.values())
     if v["learnable"] == "yes":
-        where = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}`" for n in v["stood"])
-        verdict_cell = (f"**yes**: a control stands it up ({where}), so the GSBFN learners' failure there is "
-                        "the method's")
+        where = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({_seeds_stood(R[n])})" for n in v["stood"])
+        verdict_cell = (f"**yes, under {_readings(R, v['stood'])}**: a control stands it up ({where}), so the GSBFN "
+                        f"learners' failure under that reading is the method's.{_main_caveat(R, v['stood'])}")
     elif v.get("solvable") == "yes":
         where = ", ".join(f"`{R[n]['reading']}`" for n in v["searched"])
         verdict_cell = (f"**solvable, not shown learnable**: no learner stands it up, but a search of the reward "
@@ -368,8 +389,8 @@ def headline_row(summary_path: str | Path) -> str:
         verdict_cell = ("**undetermined**: no control stands it up, so whose failure the humanoid rows are (the "
                         "method's or the model's) is not settled")
     return (f"| humanoid: the humanoid as modelled is learnable (not a claim of the paper: what its humanoid rows "
-            f"rest on; [positive_control.md](positive_control.md)) | the robot stood up | trained control policies "
-            f"that stand: {cells} | {verdict_cell} |")
+            f"rest on; [positive_control.md](positive_control.md)) | the robot stood up | controls that stand (a "
+            f"trained policy; the search: its best plan): {cells} | {verdict_cell} |")
 
 
 def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path | None = None,
