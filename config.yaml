@@ -230,7 +230,7 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
   runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows (not yet: SAC, ARS under main, PPO under main-gamma-0-99)
     - {learner: ppo, reading: main, seeds: 3}
     - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
-    - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
+    - {learner: ars, reading: rate-gl-s-dmax, seeds: 2}
     - {learner: cma, reading: main, seeds: 1}
     - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
 

@@ -433,7 +433,7 @@ def test_a_row_whose_objective_ranks_falling_first_is_marked(runs, tmp_path):
         assert "controls that stand (a trained policy; the search: its best plan): PPO `main` " in row
         assert f"ARS `main` {int(stands)}/1" in row
         assert ("**yes, under `main`**: a control stands it up (PPO under `main` (1 of 1 seed), ARS under `main` (1 of "
-                "1 seed)), so the GSBFN learners' failure under that reading is the method's." in row) == stands
+                "1 seed)), so a GSBFN failure under that reading is the method's." in row) == stands
         assert ("**undetermined**" in row) == (not stands)
 
 

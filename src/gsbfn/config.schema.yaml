@@ -768,7 +768,7 @@ properties:
         default:
           - {learner: ppo, reading: main, seeds: 3}
           - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
-          - {learner: ars, reading: rate-gl-s-dmax, seeds: 1}
+          - {learner: ars, reading: rate-gl-s-dmax, seeds: 2}
           - {learner: cma, reading: main, seeds: 1}
           - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
   ladder:

@@ -85,8 +85,10 @@ def write_behaviours(cfg: dict, name: str, learner: str, out: Path) -> dict:
 
 
 # ---------------------------------------------------------------------- aggregate
-SAME_ACROSS_SEEDS = ("algorithm", "reading", "about", "set", "gamma", "gamma_from", "ppo", "sac", "ars", "cma",
-                     "humanoid", "env_steps")
+# What a row's seeds must share (its discount, not the words that say where the discount comes from,
+# which a revision may reword: ARS's seeds of rate-gl-s-dmax were specified by two revisions).
+SAME_ACROSS_SEEDS = ("algorithm", "reading", "about", "set", "gamma", "ppo", "sac", "ars", "cma", "humanoid",
+                     "env_steps")
 BEHAVIOURS = "behaviours.json"
 """Beside a (learner, reading)'s seed folders: what the reading makes optimal for that learner."""
 
@@ -376,8 +378,8 @@ def headline_row(summary_path: str | Path) -> str:
     cells = "; ".join(f"{_label(r)} `{r['reading']}` {sum(r['stands'])}/{len(r['stands'])}" for r in R.values())
     if v["learnable"] == "yes":
         where = ", ".join(f"{_label(R[n])} under `{R[n]['reading']}` ({_seeds_stood(R[n])})" for n in v["stood"])
-        verdict_cell = (f"**yes, under {_readings(R, v['stood'])}**: a control stands it up ({where}), so the GSBFN "
-                        f"learners' failure under that reading is the method's.{_main_caveat(R, v['stood'])}")
+        verdict_cell = (f"**yes, under {_readings(R, v['stood'])}**: a control stands it up ({where}), so a GSBFN "
+                        f"failure under that reading is the method's.{_main_caveat(R, v['stood'])}")
     elif v.get("solvable") == "yes":
         where = ", ".join(f"`{R[n]['reading']}`" for n in v["searched"])
         verdict_cell = (f"**solvable, not shown learnable**: no learner stands it up, but a search of the reward "
