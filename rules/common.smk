@@ -506,3 +506,23 @@ def write_derived_configs():
 
 
 write_derived_configs()
+
+
+# The ladder's page shows the positive control's PPO runs (rules/ladder.smk).
+def get_ladder_pc_runs():
+    """The positive control's PPO runs of its first reading in data/, when the group is whole (else none)."""
+    ppo = [(reading, seeds) for learner, reading, seeds in PC_RUNS if learner == "ppo"]
+    if "humanoid" not in LADDER_PROJECT or not ppo:
+        return []
+    reading, seeds = ppo[0]
+    group = f"{DATA}/positive_control/ppo/{reading}"
+    return [f"{group}/seed{s}" for s in seeds] if is_complete(group) else []
+
+
+# costs.md (rules/report.smk).
+def get_cost_targets():
+    """The targets whose data are all in data/, each with the data groups (PAPER_GROUPS) it trains:
+    the default pipeline's, and for every other target those it reads beyond them."""
+    main = PAPER_GROUPS["main"][1]
+    return [(name, groups if name == "main" else [g for g in groups if g not in main])
+            for name, (_, groups) in PAPER_GROUPS.items() if name == "main" or has_data(name)]

@@ -14,16 +14,6 @@ wildcard_constraints:
     cell=r"[a-z0-9][a-z0-9-]*",
 
 
-def get_ladder_pc_runs():
-    """The positive control's PPO runs of its first reading in data/, when the group is whole (else none)."""
-    ppo = [(reading, seeds) for learner, reading, seeds in PC_RUNS if learner == "ppo"]
-    if "humanoid" not in LADDER_PROJECT or not ppo:
-        return []
-    reading, seeds = ppo[0]
-    group = f"{DATA}/positive_control/ppo/{reading}"
-    return [f"{group}/seed{s}" for s in seeds] if is_complete(group) else []
-
-
 rule ladder_cell_config:
     # ladder.learner with one tuning cell laid over it: the cell's runs depend on this file alone.
     output:

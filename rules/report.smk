@@ -38,14 +38,6 @@ rule report:
         " --out {output} > {log} 2>&1"
 
 
-def get_cost_targets():
-    """The targets whose data are all in data/, each with the data groups (PAPER_GROUPS) it trains:
-    the default pipeline's, and for every other target those it reads beyond them."""
-    main = PAPER_GROUPS["main"][1]
-    return [(name, groups if name == "main" else [g for g in groups if g not in main])
-            for name, (_, groups) in PAPER_GROUPS.items() if name == "main" or has_data(name)]
-
-
 rule costs:
     # What each target's committed runs cost (their run.json): the README and docs/ link here.
     input:

@@ -94,10 +94,15 @@ def test_the_positive_control_covers_a_protocol_reading_that_changes_only_the_le
     pitch = {"network": {"shape": [2.0, 0.57] * 3 + [1.0, 0.3]}}
     rate = {"env": {"reward_scale": "rate"}, "agent": {"gamma_per": "second"}}
     cells = [{"name": "p", "set": pitch}, {"name": "r", "set": rate}]
-    note = map_protocol_note(C.resolve({"humanoid_map": {"cells": cells, "protocol": ["p", "r"]}}))
+    main_only = {"readings": [{"name": "main", "set": {}}], "runs": [{"learner": "ppo", "reading": "main"}]}
+    note = map_protocol_note(C.resolve({"humanoid_map": {"cells": cells, "protocol": ["p", "r"]},
+                                        "positive_control": main_only}))
     assert "`p` changes only the GSBFN learner (the env and γ per control step are those of reading `main`)" in note
     assert "`r` changes the env or the discount, and no reading of `positive_control.readings` matches it" in note
     covered = C.resolve({"humanoid_map": {"cells": cells, "protocol": ["r"]},
                          "positive_control": {"readings": [{"name": "main", "set": {}}, {"name": "rs", "set": rate}]}})
     assert "`r` changes only the GSBFN learner" in map_protocol_note(covered) and "reading `rs`" in map_protocol_note(covered)
     assert map_protocol_note(C.resolve({"humanoid_map": {"cells": cells, "protocol": []}})) is None
+    # config.yaml's own readings include a rate reading (rate-gl-s-dmax: gamma per second too), which covers r
+    assert "`r` changes only the GSBFN learner" in map_protocol_note(
+        C.resolve({"humanoid_map": {"cells": cells, "protocol": ["r"]}}))

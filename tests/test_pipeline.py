@@ -143,7 +143,14 @@ def test_a_moved_fingerprint_makes_every_rebuilt_report_say_so(root, small_run_c
     moved = sorted(made["fingerprints"])[0]
     made["fingerprints"][moved] = "0" * 64  # as if the code that made the data had given other results
     fp.write_text(json.dumps(made))
-    proc = snakemake(root, clone, "-j2", "paper", "--configfile", str(root / "configs" / "small.yaml"))
+    small = ["--configfile", str(root / "configs" / "small.yaml")]
+    proc = snakemake(root, clone, "-j2", "paper", *small)
+    assert proc.returncode != 0 and "changed: data-small/fingerprints/maze.json" in proc.stderr  # unrecorded
+    # recorded as a meant change (the manifest's rule, as the refusal says), the rebuild goes ahead
+    proc = snakemake(root, clone, "-j1", *small, "--allowed-rules", "data_manifest", "--forcerun", "data_manifest",
+                     "--", "data-small/manifest.json")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    proc = snakemake(root, clone, "-j2", "paper", *small)
     assert proc.returncode == 0, proc.stderr[-3000:]
     for md in ("README.md", "baseline.md"):
         text = (clone / "paper_report-small" / md).read_text()
