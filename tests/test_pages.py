@@ -177,3 +177,28 @@ def test_one_wilson_cell_for_every_page():
 
     assert success_cell(13, 20) == "13/20 [0.43, 0.82]" and wilson_bracket(0, 20) == "[0.00, 0.16]"
     assert success_cell(18, 20) == "18/20 [0.70, 0.97]"  # the report's maze counts
+
+
+def test_the_report_kit_is_the_one_place_of_labels_windows_formats_and_the_page_writer(root):
+    from gsbfn.core.results import last_tenth, tenth_size
+    from gsbfn.pipeline.figures.common import METHOD_STYLE
+    from gsbfn.pipeline.kit import METHOD_LABEL, duration, minutes
+    from gsbfn.pipeline.ladder.report import NAMES
+
+    assert [tenth_size(n) for n in (0, 9, 10, 3000)] == [1, 1, 1, 300]
+    assert last_tenth(list(range(25))) == [23, 24] and len(last_tenth(list(range(3000)))) == 300
+    assert [duration(s) for s in (95, 2520, 12240)] == ["95 s", "42 min", "3.4 h"]
+    assert [minutes(s) for s in (95, 498)] == ["95 s", "8.3 min"]
+    assert all(METHOD_STYLE[m]["label"] == METHOD_LABEL[m] == NAMES[m] for m in METHOD_LABEL)
+    # No page module keeps its own copy: the methods' names, the last-tenth window, the page writer.
+    copies = []
+    for path in sorted((root / "src" / "gsbfn").rglob("*.py")):
+        if path.name in ("kit.py", "results.py"):
+            continue
+        text = path.read_text()
+        rel = path.relative_to(root)
+        copies += [f"{rel}: a label" for _ in re.findall(r'"a":\s*"A-GSBFN"|\("a",\s*"A-GSBFN"\)', text)]
+        copies += [f"{rel}: a last tenth" for _ in re.findall(r"max\(1, [^)]*// 10\)", text)]
+        if rel.parts[2] == "pipeline":  # a generated page is written by kit.write_page, its notice first
+            copies += [f"{rel}: a page writer" for _ in re.findall(r"with_notice\(|atomic_write_bytes\([^\n]*\.encode\(\)\)", text)]
+    assert not copies, copies

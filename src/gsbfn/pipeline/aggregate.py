@@ -10,6 +10,7 @@ import numpy as np
 from ..core.files import atomic_write_bytes, atomic_write_json, npz_bytes, read_trials_csv
 from ..core.paper import PAPER_TRIAL
 from ..core.provenance import distinct, environment
+from ..core.results import tenth_size
 
 CURVE_COLUMNS = ("return", "steps", "success", "n_actor", "n_critic", "elim_actor", "elim_critic",
                  "final_height", "max_height", "stage")
@@ -42,7 +43,7 @@ def aggregate(task: str, run_dirs: list[Path], out_summary: Path, out_curves: Pa
             raise ValueError(f"{task}/{method}: runs differ in trial count {sorted(n_trials)}")
         seeds = [r["seed"] for r, _ in runs]
         sm = [r["summary"] for r, _ in runs]
-        tenth = max(1, runs[0][0]["trials"] // 10)
+        tenth = tenth_size(runs[0][0]["trials"])
         entry = {
             "seeds": seeds,
             "trials": runs[0][0]["trials"],

@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..core.files import atomic_write_bytes
+from .kit import duration, write_page
 
 # What each target is, in the README's words (a target not listed here is shown by its name).
 TARGETS = {
@@ -22,11 +22,6 @@ TARGETS = {
     "ladder": ("`snakemake -j2 ladder`", "GSBFN and PPO on Gymnasium tasks", "ladder.md"),
 }
 
-
-def _dur(seconds: float) -> str:
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
 
 
 def runs_of(groups: list[Path]) -> list[dict]:
@@ -50,8 +45,8 @@ def target_row(name: str, groups: list[Path]) -> str:
     total = sum(walls)
     unknown = len(runs) - len(walls)
     return (f"| {command} | {what} | [{page}]({page}) | {len(runs)} | "
-            f"{_dur(min(walls)) if walls else '–'} to {_dur(max(walls)) if walls else '–'} | {_dur(total)}"
-            f"{f' ({unknown} runs without a time)' if unknown else ''} | {_dur(total / 2)} | {', '.join(cpus) or '–'} |")
+            f"{duration(min(walls)) if walls else '–'} to {duration(max(walls)) if walls else '–'} | {duration(total)}"
+            f"{f' ({unknown} runs without a time)' if unknown else ''} | {duration(total / 2)} | {', '.join(cpus) or '–'} |")
 
 
 def costs_markdown(targets: list[tuple[str, list[Path]]]) -> str:
@@ -71,4 +66,4 @@ def costs_markdown(targets: list[tuple[str, list[Path]]]) -> str:
 
 
 def write_costs(targets: list[tuple[str, list[Path]]], out: Path) -> None:
-    atomic_write_bytes(Path(out), costs_markdown(targets).encode())
+    write_page(out, costs_markdown(targets))

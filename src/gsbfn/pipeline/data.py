@@ -294,8 +294,3 @@ def made_by(summaries) -> str:
     still gives their numbers, the revisions say which code did)."""
     revs = sorted({r for s in summaries for r in s.get("code_revisions", ["unknown"])})
     return f"code revision{'s' if len(revs) > 1 else ''} " + ", ".join(f"`{r[:12]}`" for r in revs)
-
-
-def with_notice(text: str, notice_text: str) -> str:
-    """A generated page with the stale-results notice (if any) first."""
-    return notice_text + text if notice_text else text

@@ -14,12 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.files import atomic_write_bytes, atomic_write_json, read_trials_csv
+from ..core.files import atomic_write_json, read_trials_csv
+from ..core.results import tenth_size
 from ..core.stats import success_interval
-from .kit import success_cell
+from .kit import success_cell, write_page
 from ..run.spec import humanoid_params, step_discount
 from ..tasks.humanoid import STATE_NAMES
-from .data import made_by, with_notice
+from .data import made_by
 from .figures.common import METHOD_STYLE, plt, save
 from .report import BEHAVIOURS_TEXT, VERDICT_RULE, _num, behaviours_table, humanoid_section
 
@@ -84,7 +85,7 @@ def outcome(summary: dict, curves, method: str) -> dict:
     n = len(e["seeds"])
     succ = np.asarray(curves[f"{method}_success"], dtype=float)  # runs x trials
     max_h = np.asarray(curves[f"{method}_max_height"], dtype=float)
-    tenth = max(1, succ.shape[1] // 10)
+    tenth = tenth_size(succ.shape[1])
     firsts = e.get("first_stage_trial", {})
     walls = [w for w in e["wall_time_s"] if w is not None]
     return {
@@ -269,7 +270,7 @@ def write_humanoid_map(cfg: dict, cells: list[dict], main_behaviours: Path, out_
     L += ["", map_summary(loaded), ""] + map_table(loaded)
     L += ["", f"![the map]({fig_rel}/{Path(out_png).name})", ""]
     L += units_section(unit_files)
-    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())
+    write_page(out_md, "\n".join(L) + "\n", notice)
     plot_map(loaded, float(env["l_stand"]), out_png)
 
 
@@ -289,4 +290,4 @@ def write_humanoid_protocol(cfg: dict, protocol: list[dict], out_md: Path, unit_
                               level=2, figures=False, behaviours=json.loads(Path(p["behaviours"]).read_text()),
                               reading=p["name"])
     L += units_section(unit_files)
-    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())
+    write_page(out_md, "\n".join(L) + "\n", notice)

@@ -8,7 +8,7 @@ import os
 import re
 from pathlib import Path
 
-from ..core.files import atomic_write_bytes
+from .kit import write_page
 from .report import BOTTOM_LINE, HEADLINE
 
 LINK = re.compile(r"\]\(([^)\s]+)\)")
@@ -54,5 +54,5 @@ def write_readme(readme: Path, report: Path) -> bool:
     old = Path(readme).read_text()
     new = sync(old, Path(report).read_text(), os.path.relpath(Path(report).parent, Path(readme).parent))
     if new != old:
-        atomic_write_bytes(Path(readme), new.encode())
+        write_page(readme, new)
     return new != old

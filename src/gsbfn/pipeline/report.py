@@ -14,14 +14,12 @@ from pathlib import Path
 import numpy as np
 
 from ..core import config as C
-from ..core.files import atomic_write_bytes
 from ..core.paper import PAPER, PAPER_TRIAL
 from ..core.provenance import describe
 from ..core.stats import fisher_two_sided, mean_interval, verdict
 from ..run.spec import humanoid_grid
 from .baseline import baseline_section
-from .data import with_notice
-from .kit import ae_minus_a, statistic_interval, success_cell, wilson_bracket
+from .kit import ae_minus_a, minutes, statistic_interval, success_cell, wilson_bracket, write_page
 from .ledger import HUMANOID_LEDGER, LADDER_LEDGER, LEDGER
 from .ladder.report import ladder_claim_row, learner_soundness_section
 from .figures.maze import pick_run
@@ -188,10 +186,6 @@ def maze_section(cfg: dict, s: dict, fig_rel: str) -> list[str]:
     return L
 
 
-def _minutes(seconds: float) -> str:
-    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min"
-
-
 def runs_cost_lines(m: dict, have: list, step: str) -> list[str]:
     """What the runs below cost, in one sentence (the docs link here rather than quote it): the
     range of wall times per run and of µs per step, and their sum."""
@@ -201,7 +195,7 @@ def runs_cost_lines(m: dict, have: list, step: str) -> list[str]:
         return []
     n = sum(len(m[x]["wall_time_s"]) for x in have)
     return [f"Cost of these runs, as they measured it (wall time of every sitting, on the machines of the header, "
-            f"beside other jobs): {_minutes(min(walls))} to {_minutes(max(walls))} per run, {sum(walls) / 3600:.1f} h "
+            f"beside other jobs): {minutes(min(walls))} to {minutes(max(walls))} per run, {sum(walls) / 3600:.1f} h "
             f"summed over {len(walls)} runs{'' if len(walls) == n else f' of {n} (the others resumed without it)'}; "
             f"{min(us):.0f} to {max(us):.0f} µs per {step}.", ""]
 
@@ -647,4 +641,4 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
           "environment, the positive control: [positive_control.md](positive_control.md) "
           "(`snakemake -j2 positive_control`).", ""]
     L += ledger_section(cfg, sums, sums, variants, ladder=ladder is not None)
-    atomic_write_bytes(out, with_notice("\n".join(L) + "\n", notice).encode())
+    write_page(out, "\n".join(L) + "\n", notice)

@@ -9,10 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.files import atomic_write_bytes
 from ..core.stats import fisher_two_sided, success_interval
-from .data import made_by, with_notice
-from .kit import ae_minus_a, success_cell
+from .data import made_by
+from .kit import ae_minus_a, success_cell, write_page
 from .figures.common import METHOD_STYLE, plt, save
 
 
@@ -46,7 +45,7 @@ def write_sensitivity(base: dict[str, Path], variants: list[tuple[str, str, str,
                      f"{r['units']['ae']:.0f} / {r['units']['a']:.0f} | {r['elim']:.0f} |")
         L.append("")
     L += [f"![success per variant]({os.path.relpath(out_png, Path(out_md).parent)})", ""]
-    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())
+    write_page(out_md, "\n".join(L) + "\n", notice)
 
     allrows = [(task, r) for task, rs in rows.items() for r in rs]
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(allrows) + 2), 3.6))
@@ -143,7 +142,7 @@ def write_claim_map(maps: list[dict], summary_of, out_md: Path, out_pngs: list[P
         L += [f"## `{rk}` × `{ck}`", ""]
         if m.get("about"):
             L += [f"What the map varies: {m['about']}.", ""]
-        L += [f"AE-GSBFN successes" + (" / A-GSBFN successes of the same configuration" if own_a else "")
+        L += ["AE-GSBFN successes" + (" / A-GSBFN successes of the same configuration" if own_a else "")
               + f" (Fisher p), rows `{rk}`, columns `{ck}`"
               + ("" if own_a else f"; A-GSBFN (main runs): {c['ka'].flat[0]}/{c['na'].flat[0]}") + ":", "",
               f"| {rk} \\ {ck} | " + " | ".join(_fmt(v) for v in cols) + " |", "|---|" + "---|" * len(cols)]
@@ -154,7 +153,7 @@ def write_claim_map(maps: list[dict], summary_of, out_md: Path, out_pngs: list[P
         L += ["", f"![claim map {rk} × {ck}]({os.path.relpath(png, Path(out_md).parent)})", ""]
         _heat_map(m, c, png)
     L += [NOT_MAPPED, ""]
-    atomic_write_bytes(out_md, with_notice("\n".join(L) + "\n", notice).encode())
+    write_page(out_md, "\n".join(L) + "\n", notice)
 
 
 def _heat_map(m: dict, c: dict, out_png: Path):

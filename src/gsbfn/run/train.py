@@ -16,6 +16,7 @@ import numpy as np
 from ..core import config as C
 from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pickle, npz_bytes, read_pickle
 from ..core.provenance import git_revision, machine, package_versions
+from ..core.results import last_tenth
 from ..learner.agent import ActorCritic
 from .spec import GYM, SUCCESS_KEYS, gym_run_spec, run_spec
 from .trial import (
@@ -233,7 +234,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     last, path, rewards = hist.latest
     motions[last] = (motions[last][0] + ", last" if last in motions else "last", path, rewards)
     rows = hist.rows
-    tenth = rows[-max(1, len(rows) // 10):]
+    tenth = last_tenth(rows)
     summary = {
         "success_greedy_rollout": bool(greedy.success),
         "greedy_steps": greedy.steps,

@@ -12,11 +12,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ...core.files import atomic_write_bytes  # noqa: E402
+from ..kit import METHOD_LABEL  # noqa: E402
 
 METHOD_STYLE = {
-    "ae": {"label": "AE-GSBFN", "color": "#c0392b", "linestyle": "-"},
-    "a": {"label": "A-GSBFN", "color": "#2c3e50", "linestyle": ":"},
-    "grid": {"label": "fixed grid", "color": "#7f8c8d", "linestyle": "--"},
+    "ae": {"label": METHOD_LABEL["ae"], "color": "#c0392b", "linestyle": "-"},
+    "a": {"label": METHOD_LABEL["a"], "color": "#2c3e50", "linestyle": ":"},
+    "grid": {"label": METHOD_LABEL["grid"], "color": "#7f8c8d", "linestyle": "--"},
 }
 ACTOR_COLOR = "#e67e22"
 CRITIC_COLOR = "#2471a3"

@@ -13,13 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from ...core.config import ELIMINATION_KEYS, LADDER_GRID_IGNORES
-from ...core.files import atomic_write_bytes, read_trials_csv
-from ..data import made_by, with_notice
-from ..kit import wilson_bracket
+from ...core.files import read_trials_csv
+from ..data import made_by
+from ..kit import METHOD_LABEL, duration, wilson_bracket, write_page
 from ...core.provenance import describe
 from ...core.stats import Estimate, difference_interval, mean_interval, success_interval, verdict
 
-NAMES = {"a": "A-GSBFN", "ae": "AE-GSBFN", "grid": "fixed grid", "ppo": "our PPO"}
+NAMES = {**METHOD_LABEL, "ppo": "our PPO"}
 GSBFN = ("a", "ae", "grid")
 PROJECT_DIMS = {"maze": 2, "humanoid": 8}
 PROJECT_NAMES = {"maze": "the maze (Sec. 4.1)", "humanoid": "the humanoid (Sec. 4.2)"}
@@ -36,12 +36,6 @@ def _n(v: float | None) -> str:
 def _est(e: Estimate) -> str:
     return f"{_n(e.value)} [{_n(e.low)}, {_n(e.high)}]"
 
-
-def _dur(seconds: float) -> str:
-    """A duration in the unit that reads best."""
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
 
 
 def _median(xs) -> float | None:
@@ -186,10 +180,10 @@ def cost_table(summary: dict) -> list[str]:
             thr = "–" if r["threshold"] is None else _n(r["threshold"])
             med = _median(e["train_seconds"])
             to_thr = _median(e["threshold_seconds"])
-            L.append(f"| {r['env']} | {NAMES[k]} | {_n(_median(e['us_per_step']))} | {'–' if med is None else _dur(med)} "
-                     f"| {_dur(total)} | {thr} | {len(reached)}/{len(e['seeds'])} | "
+            L.append(f"| {r['env']} | {NAMES[k]} | {_n(_median(e['us_per_step']))} | {'–' if med is None else duration(med)} "
+                     f"| {duration(total)} | {thr} | {len(reached)}/{len(e['seeds'])} | "
                      f"{f'{_median(reached):,.0f}' if reached else '–'} | "
-                     f"{_dur(to_thr) if reached and to_thr is not None else '–'} |")
+                     f"{duration(to_thr) if reached and to_thr is not None else '–'} |")
     return L
 
 
@@ -206,9 +200,9 @@ def rung_cost_table(summary: dict) -> list[str]:
         ev_s = sum(s or 0.0 for e in ev for s in e["train_seconds"])
         p = r["methods"].get("ppo")
         p_steps, p_s = (sum(p["env_steps"]), sum(s or 0.0 for s in p["train_seconds"])) if p else (0, 0.0)
-        L.append(f"| {r['env']} | {tune_steps / 1e6:.1f} M, {_dur(tune_s)} | {ev_steps / 1e6:.1f} M, {_dur(ev_s)} | "
-                 f"{p_steps / 1e6:.1f} M, {_dur(p_s)} | {(tune_steps + ev_steps + p_steps) / 1e6:.1f} M, "
-                 f"{_dur(tune_s + ev_s + p_s)} |")
+        L.append(f"| {r['env']} | {tune_steps / 1e6:.1f} M, {duration(tune_s)} | {ev_steps / 1e6:.1f} M, {duration(ev_s)} | "
+                 f"{p_steps / 1e6:.1f} M, {duration(p_s)} | {(tune_steps + ev_steps + p_steps) / 1e6:.1f} M, "
+                 f"{duration(tune_s + ev_s + p_s)} |")
     return L
 
 
@@ -522,7 +516,7 @@ def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: P
     project = {t: json.loads(Path(p).read_text()) for t, p in (project_summaries or {}).items()}
     plot(summary, curves_path, out_png)
     rel = os.path.relpath(out_png, Path(out_md).parent)
-    atomic_write_bytes(out_md, with_notice(ladder_markdown(summary, project, rel, positive_control), notice).encode())
+    write_page(out_md, ladder_markdown(summary, project, rel, positive_control), notice)
 
 
 def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> list[str]:

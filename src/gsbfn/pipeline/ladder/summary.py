@@ -20,6 +20,7 @@ import numpy as np
 from ...core import config as C
 from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes, read_trials_csv
 from ...core.provenance import distinct, environment
+from ...core.results import tenth_size
 
 CURVE_BINS = 50
 """Learning curves: the mean return of the episodes ending in each fiftieth of the budget."""
@@ -87,7 +88,7 @@ def _gsbfn_method(root: Path, rung: dict, method: str, seeds: list[int]) -> tupl
         ends = np.cumsum(t["steps"])
         ep, at = first_reaching(t["return"], ends, rung.get("threshold"))
         train_s = run["timeline"][-1][2] if run["timeline"] else None
-        tenth = max(1, len(t["return"]) // 10)
+        tenth = tenth_size(len(t["return"]))
         for key, val in (("seeds", seed), ("final_return", s["eval_return"]), ("n_actor", s["n_actor"]),
                          ("n_critic", s["n_critic"]), ("episodes", len(t["return"])), ("env_steps", s["total_steps"]),
                          ("train_seconds", train_s),
@@ -119,7 +120,7 @@ def _ppo(root: Path, rung: dict, seeds: list[int]) -> tuple[dict, dict, list]:
         # (the envs of a rollout are stepped in turn: each episode's own end, in env steps of the run)
         ends = np.asarray(t["env_steps"])
         ep, at = first_reaching(t["return"], ends, rung.get("threshold"))
-        tenth = max(1, len(t["return"]) // 10)
+        tenth = tenth_size(len(t["return"]))
         train_s = run["learn_time_s"]
         for key, val in (("seeds", seed), ("final_return", run["evaluation"]["mean_return"]),
                          ("episodes", len(t["return"])), ("env_steps", run["env_steps"]), ("train_seconds", train_s),
