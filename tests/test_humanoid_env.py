@@ -169,6 +169,19 @@ def test_scripted_motion_stands_up_and_stays_up(physics_dt):
     assert ret > -20 * 300  # far better than sitting for 10 s (-1293)
 
 
+def test_sitting_still_is_at_rest_at_the_default_physics_step():
+    # the ledger's reason for physics_dt = 2 ms: the seated pose does not creep over a whole trial
+    e = HumanoidStandUpEnv(HumanoidParams(physics_dt=0.002))
+    e.reset()
+    ys = []
+    for _ in range(1000):
+        _, _, terminated, truncated, info = e.step(np.zeros(3))
+        ys.append(info["y"])
+        assert not terminated
+    assert truncated and 0.25 < ys[0] < 0.26
+    assert np.abs(np.array(ys) - ys[0]).max() < 1e-8
+
+
 def test_same_seed_bit_identical_trajectory():
     def run(env, seed):
         env.reset(seed=seed)

@@ -202,3 +202,20 @@ def test_the_report_kit_is_the_one_place_of_labels_windows_formats_and_the_page_
         if rel.parts[2] == "pipeline":  # a generated page is written by kit.write_page, its notice first
             copies += [f"{rel}: a page writer" for _ in re.findall(r"with_notice\(|atomic_write_bytes\([^\n]*\.encode\(\)\)", text)]
     assert not copies, copies
+
+
+def test_every_ledger_effect_cites_where_it_was_measured_or_says_not_measured(root):
+    # paper_report/README.md's ledger: the last cell of each row names its source (a generated page,
+    # a sensitivity variant by name with the main runs beside it, the main runs read otherwise)
+    text = (root / "paper_report" / "README.md").read_text()
+    ledger = text.split("## Interpretation ledger", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in ledger.splitlines() if line.startswith("| ") and not line.startswith("| ambiguity")]
+    assert len(rows) > 30
+    uncited = []
+    for row in rows:
+        effect = row.rstrip(" |").rsplit(" | ", 1)[1]
+        cited = (effect == "not measured" or re.search(r"\]\([a-z_]+\.md\)", effect)
+                 or effect.endswith("(the main runs, read otherwise)") or re.match(r"`[a-z0-9-]+` \(.*\(main: ", effect))
+        if not cited:
+            uncited.append(row[:80])
+    assert not uncited, uncited

@@ -11,7 +11,7 @@ HUMANOID_LEDGER = [
      {"servo": "DART SERVO: velocity tracking within the torque limits", "velocity": "DART VELOCITY: unlimited torque"}),
     ("Torque limits", "not stated", "env.torque_limit",
      "a small-robot servo class (about 3.7 N m at stall), above the ~2.3 N m static knee load of a deep squat; a "
-     "scripted motion stands the model up within them (tests)"),
+     "scripted motion stands the model up within them (tests/test_humanoid_env.py)"),
     ("Reward, Eq. (17)", "20|(l_stand - y)/(l_stand - l_down)| during the trial, 20|t_total - t| on failure, both "
      "printed non-negative", "env.reward_reading",
      {"penalty": "both negated: r <= 0, 0 when upright, a large penalty for falling early",
@@ -43,7 +43,9 @@ HUMANOID_LEDGER = [
     ("Fig. 10 stages", "i) falls backward, ii) stands up but falls forward, iii) stands and keeps balance", "env.rise_height",
      "i) fell with the trunk pitched back; ii) the breast rose to this height [m], then fell pitched forward; "
      "iii) success"),
-    ("Physics step", "not stated", "env.physics_dt", "2 ms: stable (sitting drifts < 1e-8 m in 10 s), 40 % cheaper than 1 ms"),
+    ("Physics step", "not stated", "env.physics_dt",
+     "2 ms: sitting still for 10 s moves the breast by less than 1e-8 m, and the scripted stand-up stands as at 1 ms "
+     "(tests/test_humanoid_env.py), with half the physics steps"),
     ("Exploration noise", "not stated", "agent.noise",
      "white Gaussian inside g; sigma 0.1, not the maze's 1.0: the larger the noise, the faster the 8-D networks "
      "allocate (the map's noise cells measure by how much: their actor units and units per trial); the paper "
@@ -93,7 +95,7 @@ LEDGER = [
      "minimum); shallow, because with gamma = 0.9 and r = -distance a deep pocket makes staying in it the "
      "discounted optimum (both methods then fail; see the sensitivity target). The 7 x 7 scale makes a_min = 0.4 and "
      "M = 4 give unit counts of the paper's order, so our counts are no independent evidence"),
-    ("Number of trials", "not stated", "trials", "A-GSBFN's mean curves flatten by about trial 100, AE-GSBFN's by about 700"),
+    ("Number of trials", "not stated", "trials", "long enough for both methods' mean curves to flatten (Figs. 4-5 above)"),
     ("'Achieved G' (18/20 vs 9/20)", "'AE-GSBFN achieved G 18 times for 20 repetitions'", "success.criterion",
      {"greedy_rollout": "after training, the policy without noise reaches G from S within the step limit",
       "final_trial": "the last training trial reached G",
