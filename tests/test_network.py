@@ -7,7 +7,7 @@ import pytest
 
 from gsbfn.learner.agent import ActorCritic, AgentParams, g
 from gsbfn.core.errors import UnitCapError
-from gsbfn.learner.network import GSBFN, Features, NetworkParams
+from gsbfn.learner.network import BasisNetwork, Features, NetworkParams
 
 
 def params(**kw):
@@ -18,7 +18,7 @@ def params(**kw):
 
 
 def net_with(centres, weights=None, **kw):
-    net = GSBFN(2, 1, params(**kw))
+    net = BasisNetwork(2, 1, params(**kw))
     for i, c in enumerate(centres):
         net.allocate(np.array(c, float))
         if weights is not None:
@@ -62,7 +62,7 @@ def test_allocation_test_on_b_reads_the_normalized_activations():
     for far in (0.0, 1.0, 100.0):
         f1 = lone.features(np.array([far, far]), Features())
         assert f1.b_max == 1.0 and not lone.allocation_due(10.0, f1)
-    empty = GSBFN(2, 1, params(allocation_test="b"))
+    empty = BasisNetwork(2, 1, params(allocation_test="b"))
     assert empty.allocation_due(1.0, empty.features(np.zeros(2), Features()))
     with pytest.raises(ValueError, match="allocation_test='c'; allowed: a, b"):
         params(allocation_test="c")
@@ -72,7 +72,7 @@ def test_eq3_output_and_empty_network():
     net = net_with([(0.0, 0.0), (1.0, 0.0)], weights=[2.0, -1.0])
     f = net.features(np.array([0.5, 0.0]), Features())
     assert net.output(f)[0] == pytest.approx(0.5 * 2.0 + 0.5 * -1.0)
-    empty = GSBFN(2, 1, params())
+    empty = BasisNetwork(2, 1, params())
     f0 = empty.features(np.zeros(2), Features())
     assert f0.n == 0 and f0.a_max == 0.0 and empty.output(f0)[0] == 0.0
 
@@ -118,8 +118,8 @@ def test_eq11_eta_gates_allocation_after_elimination():
 
 
 def test_eta_start_open_or_closed():
-    assert GSBFN(2, 1, params(eliminate=True)).eta > 100
-    assert GSBFN(2, 1, params(eliminate=True, eta_start_open=False)).eta == 0
+    assert BasisNetwork(2, 1, params(eliminate=True)).eta > 100
+    assert BasisNetwork(2, 1, params(eliminate=True, eta_start_open=False)).eta == 0
 
 
 def test_eq12_activation_trace_and_eq13_thresholds():
@@ -167,7 +167,7 @@ def test_a_gsbfn_never_eliminates():
 
 
 def test_growth_beyond_capacity_keeps_units_and_cap_is_enforced():
-    net = GSBFN(2, 3, params(initial_capacity=2, growth_block=2, max_units=5))
+    net = BasisNetwork(2, 3, params(initial_capacity=2, growth_block=2, max_units=5))
     for i in range(5):
         net.allocate(np.array([float(i), 0.0]))
         net.w[i] = i

@@ -1,7 +1,7 @@
 """The `gsbfn` command: what the Snakefile calls, and what a user runs by hand.
 
-  gsbfn train --task maze --method {a,ae,grid} --seed N --out DIR [--config FILE] [--trials N]
-  gsbfn train --env Pendulum-v1 --method {a,ae,grid} --seed N --out DIR [--config FILE] [--env-steps N]
+  gsbfn train --task maze --method {a,ae,grid} --seed N --out DIR [--config FILE] [--set KEY=VALUE]... [--trials N]
+  gsbfn train --env Pendulum-v1 --method {a,ae,grid} --seed N --out DIR [--config FILE] [--set KEY=VALUE]... [--env-steps N]
   gsbfn aggregate --task maze --config FILE --runs DIR... --out-summary FILE --out-curves FILE
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
@@ -97,6 +97,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--seed", required=True, type=_nonneg_int("--seed"))
     t.add_argument("--out", required=True, type=Path, help="run directory to write")
     t.add_argument("--config", type=Path, default=None, help="YAML of the shape of config.yaml (default: the defaults)")
+    t.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="one key of config.yaml, dotted (e.g. maze.agent.gamma=0.95, ladder.learner.agent.gamma=0.99), "
+                        "over --config; typed by the schema; repeatable")
     t.add_argument("--trials", type=_pos_int("--trials"), default=None, help="override the task's trial count")
     t.add_argument("--env-steps", type=_pos_int("--env-steps"), default=None,
                    help="--env: env steps of training (default: the env's ladder rung, else ladder.learner.env_steps)")
@@ -473,7 +476,7 @@ def _train(args) -> int:
         raise UsageError("--trials: a run on --env is measured in env steps: use --env-steps")
     if args.task is not None and args.env_steps is not None:
         raise UsageError("--env-steps: only for --env (a task's runs are measured in trials: use --trials)")
-    cfg = C.load(args.config)
+    cfg = C.resolve(C.with_settings({} if args.config is None else C.load_raw(args.config), args.set))
     if args.env is not None:
         from .tasks.external import make_box_env
 

@@ -37,9 +37,20 @@ def _schema() -> dict:
     return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
+def _is_finite_number(checker, instance) -> bool:
+    """JSON Schema's number, less NaN and the infinities: NaN compares false with every bound, so
+    `minimum: 0, maximum: 1` alone lets gamma = NaN through."""
+    return jsonschema.Draft202012Validator.TYPE_CHECKER.is_type(instance, "number") and math.isfinite(instance)
+
+
+_Validator = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator,
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("number", _is_finite_number))
+
+
 @functools.lru_cache(maxsize=1)
 def _validator() -> jsonschema.Draft202012Validator:
-    return jsonschema.Draft202012Validator(_schema())
+    return _Validator(_schema())
 
 
 @functools.lru_cache(maxsize=None)
@@ -47,7 +58,39 @@ def _section_validator(section: str) -> jsonschema.Draft202012Validator:
     """A validator of one top-level section (its $refs resolved against the whole schema), for
     checking a changed section without resolving a whole configuration."""
     sch = _schema()
-    return jsonschema.Draft202012Validator({"$defs": sch["$defs"], **sch["properties"][section]})
+    return _Validator({"$defs": sch["$defs"], **sch["properties"][section]})
+
+
+def allowed(sub: dict) -> str:
+    """What a leaf of the schema allows, in words: "a number in [0, 1]", "an integer >= 1",
+    "one of gaussian, lowpass", "true or false"."""
+    if "enum" in sub:
+        return "one of " + ", ".join(str(v) for v in sub["enum"])
+    kind = sub.get("type")
+    if kind == "boolean":
+        return "true or false"
+    if kind not in ("number", "integer"):
+        return f"a value of type {kind}" if kind else "a value of the schema"
+    lo = ("[", sub["minimum"]) if "minimum" in sub else ("(", sub["exclusiveMinimum"]) if "exclusiveMinimum" in sub else None
+    hi = (sub["maximum"], "]") if "maximum" in sub else (sub["exclusiveMaximum"], ")") if "exclusiveMaximum" in sub else None
+    what = "a finite number" if kind == "number" else "an integer"
+    if lo and hi:
+        return f"{what} in {lo[0]}{lo[1]}, {hi[0]}{hi[1]}"
+    if lo:
+        return f"{what} {'>=' if lo[0] == '[' else '>'} {lo[1]}"
+    if hi:
+        return f"{what} {'<=' if hi[1] == ']' else '<'} {hi[0]}"
+    return what
+
+
+LEAF_CHECKS = ("type", "enum", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum")
+
+
+def _message(err: jsonschema.ValidationError) -> str:
+    """One error's line: where, the value, and what is allowed there."""
+    if err.validator in LEAF_CHECKS and isinstance(err.schema, dict):
+        return f"{_where(err)}: {err.instance!r} is not allowed; allowed: {allowed(err.schema)}"
+    return f"{_where(err)}: {err.message}"
 
 
 def _deep_merge(base: dict, over: dict) -> dict:
@@ -95,7 +138,9 @@ def resolve(raw: dict | None, check_maps: bool = True) -> dict:
     _fill_defaults(cfg, sch, sch)
     errors = sorted(_validator().iter_errors(cfg), key=lambda e: list(e.absolute_path))
     if errors:
-        lines = [f"{_where(e)}: {e.message}" for e in errors]
+        lines = [_message(e) for e in errors]
+        if len(lines) == 1:
+            raise ConfigError(f"invalid configuration: {lines[0]}")
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines))
     _check_semantics(cfg)
     names = [v["name"] for v in cfg["sensitivity"]["variants"]]
@@ -155,6 +200,56 @@ def _check_claim_maps(cfg: dict):
                     raise ConfigError(f"{where}.{axis}.values: {val!r} is not a valid {task}.{key}: "
                                       f"{str(exc).splitlines()[-1].strip()}") from None
                 valid.add((key, canonical(val)))
+
+
+def schema_at(dotted: str) -> dict:
+    """The schema of one dotted key of config.yaml (e.g. maze.agent.gamma), its $refs resolved;
+    ConfigError naming the first part that is not a key there."""
+    sch = root = _schema()
+    done = []
+    for part in dotted.split("."):
+        props = _merged(sch, root).get("properties", {})
+        if part not in props:
+            where = ".".join(done) or "the top level"
+            raise ConfigError(f"{dotted}: {part!r} is not a key of {where} ({', '.join(props) or 'no keys'})")
+        sch = props[part]
+        done.append(part)
+    return _merged(sch, root)
+
+
+def typed_value(dotted: str, text: str):
+    """The text of a `--set key=value` as the schema types the key: a number, an integer, true or
+    false, a string (an enum's), or YAML for a list or a mapping. A value that is not of the key's
+    type is left as text, for the schema to refuse in its one line."""
+    sub = schema_at(dotted)
+    kind = sub.get("type")
+    try:
+        if kind == "number":
+            return float(text)  # (nan and inf read as numbers, for the schema to refuse by name)
+        if kind == "integer":
+            return int(text)
+        if kind == "boolean" and text.lower() in ("true", "false"):
+            return text.lower() == "true"
+    except ValueError:
+        return text
+    if kind in ("array", "object"):
+        try:
+            return yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"--set {dotted}: {text!r} is not valid YAML ({exc.problem})") from None
+    return text
+
+
+def with_settings(raw: dict, settings: list[str]) -> dict:
+    """A raw configuration with `key=value` settings (dotted keys of config.yaml) laid over it,
+    each value typed by the schema (typed_value); resolve() then validates the whole."""
+    changes = []
+    for item in settings:
+        key, eq, text = item.partition("=")
+        if not eq or not key:
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. maze.agent.gamma=0.95")
+        changes.append((key.strip(), typed_value(key.strip(), text.strip())))
+    return _deep_merge(raw, _nested(changes))
 
 
 def load(path: str | Path | None) -> dict:

@@ -1,6 +1,6 @@
 """Actor-critic with Gaussian softmax basis networks (Sec. 2 of the paper, Eqs. 1-7).
 
-The actor and the critic each own a GSBFN (network.py) and allocate (and, for AE-GSBFN, eliminate)
+The actor and the critic each own a basis network (network.py: BasisNetwork) and allocate (and, for AE-GSBFN, eliminate)
 units on their own. The agent sees plain state vectors and rewards; it knows nothing of the task.
 One control step is `act(s, noise)` followed by `learn(s, r, s_next, terminated)`.
 """
@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .network import GSBFN, Features, NetworkParams
+from .network import BasisNetwork, Features, NetworkParams
 
 
 @dataclass(frozen=True)
@@ -47,8 +47,8 @@ class ActorCritic:
         self.p = params
         self.k = len(params.u_max)
         self.u_max = np.asarray(params.u_max, dtype=np.float64)
-        self.actor = GSBFN(dim, self.k, actor_net, name="actor")
-        self.critic = GSBFN(dim, 1, critic_net, name="critic")
+        self.actor = BasisNetwork(dim, self.k, actor_net, name="actor")
+        self.critic = BasisNetwork(dim, 1, critic_net, name="critic")
         # Reusable buffers: features of s(t) for both networks, of s(t+dt) for the critic.
         self.f_actor = Features(actor_net.initial_capacity)
         self.f_critic = Features(critic_net.initial_capacity)

@@ -98,7 +98,7 @@ class Features:
         return self.b_full[: self.n]
 
 
-class GSBFN:
+class BasisNetwork:
     """A normalized Gaussian basis network over a `dim`-dimensional state with `n_out` outputs.
 
     `features(s, f)` fills a Features buffer with a_i(s) (Eq. 9) and b_i(s) (Eq. 8). The learner

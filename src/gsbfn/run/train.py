@@ -18,15 +18,7 @@ from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pic
 from ..core.provenance import git_revision, machine, package_versions
 from ..learner.agent import ActorCritic
 from .spec import GYM, SUCCESS_KEYS, gym_run_spec, run_spec
-from .trial import (
-    NoiseSource,
-    check_networks,
-    grid_placement_events,
-    make_agent,
-    make_task,
-    trial_columns,
-    trial_runner,
-)
+from .trial import compile_notice, grid_placement_events, start_learning, trial_columns
 
 
 def keep_motion_reason(task: str, trial: int, row: dict, seen: set, every: int) -> str | None:
@@ -123,18 +115,29 @@ def load_checkpoint(out: Path, key: str, spec) -> dict | None:
     return state
 
 
-def gym_calibration(cfg: dict, env_id: str):
+def gym_calibration(cfg: dict, env_id: str, make_env=None):
     """The random-policy rollouts of a Gymnasium env (ladder.learner.calibration) on an env of its
-    own, and the env's u_max and observation box: what its run spec is made from."""
+    own (make_env(env_id); default: make_box_env), so that the env a run learns on is not used up
+    by them, and the env's u_max and observation box: what its run spec is made from."""
     from ..tasks.external import calibrate, make_box_env
 
     cal_cfg = cfg["ladder"]["learner"]["calibration"]
-    env = make_box_env(env_id)
+    env = (make_env or make_box_env)(env_id)
     try:
         cal = calibrate(env, int(cal_cfg["episodes"]), int(cal_cfg["seed"]))
         return cal, tuple(env.u_max), (env.observation_space.low, env.observation_space.high)
     finally:
         env.close()
+
+
+def trials_csv_bytes(task: str, rows: list[dict]) -> bytes:
+    """trials.csv: one row per trial (run.trial's rows), floats as their repr (exact)."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=trial_columns(task), lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue().encode()
 
 
 def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int | None = None,
@@ -159,15 +162,10 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     for name in OUTPUTS:  # old outputs must not pass for this run's
         (out / name).unlink(missing_ok=True)
 
-    tk = make_task(spec)
+    run = start_learning(spec)
+    tk, agent, rng = run.task, run.agent, run.rng
     env = tk.env
-    agent = make_agent(spec, env.observation_space.shape[0])
-    rng = np.random.default_rng(seed)
-    env.reset(seed=seed)
-    noise = NoiseSource(spec.noise, env.max_episode_steps, agent.k, rng)
     stride = spec.frame_stride
-
-    run_one = trial_runner(spec.backend)
     key = resume_key(task, method, seed, cfg, env_id if task == GYM else None)
     hist, start = History(), 1
     if spec.grid is not None:
@@ -192,12 +190,12 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         return None if earlier_s is None else earlier_s + time.perf_counter() - t0
 
     trial = start - 1
+    notice = compile_notice(spec)
+    if notice is not None and progress is not None:
+        print(f"[{label}] {notice}", file=progress, flush=True)
     while not spec.finished(trial, hist.global_step):
         trial += 1
-        res = run_one(tk, agent, noise.trial(), learn=True, trial=trial, max_steps=spec.step_limit(hist.global_step))
-        check_networks(agent, trial)
-        row = {"trial": trial, "steps": res.steps, "return": res.ret, "success": int(res.success),
-               "n_actor": agent.actor.n, "n_critic": agent.critic.n, **res.counts, **tk.columns(res)}
+        res, row = run.trial(trial, hist.global_step)
         hist.rows.append(row)
         hist.events.extend((trial, hist.global_step + t, *ev) for t, *ev in res.events)
         reason = keep_motion_reason(task, trial, row, hist.seen, spec.path_every)
@@ -222,11 +220,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
             hist.wall_s = elapsed()
             save_checkpoint(out, key, trial, agent, rng, hist, env_rng())
 
-    if spec.eval_seed is None:  # the maze's and the humanoid's fixed start
-        evaluation = [run_one(tk, agent, None, learn=False)]
-    else:
-        evaluation = [run_one(tk, agent, None, learn=False, reset_seed=spec.eval_seed + k)
-                      for k in range(spec.eval_episodes)]
+    evaluation = run.evaluate()
     greedy = evaluation[0]
     # The last trial's motion is kept too (a copy: the checkpoint's history stays as it was).
     motions = dict(hist.motions)
@@ -252,12 +246,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     criterion = spec.success_criterion
     summary["success"] = summary[SUCCESS_KEYS[criterion]]
 
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=trial_columns(task), lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
-    atomic_write_bytes(out / "trials.csv", buf.getvalue().encode())
+    atomic_write_bytes(out / "trials.csv", trials_csv_bytes(task, rows))
     atomic_write_bytes(out / "network.npz", npz_bytes({"greedy_path": greedy.path, **agent.state_dict()}))
     kept = sorted(motions)
     atomic_write_bytes(out / "motions.npz", npz_bytes({

@@ -7,6 +7,7 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -92,9 +93,11 @@ def task_env(task: str, params):
     return HumanoidStandUpEnv(dataclasses.replace(params, info_sensors=False))
 
 
-def make_task(spec: RunSpec) -> Task:
-    """The run's environment and what the trial loop needs to know about it."""
-    return Task(spec.task, task_env(spec.task, spec.env), spec.u_max, spec.dt, spec.rise_height, spec.reward_gain)
+def make_task(spec: RunSpec, env=None) -> Task:
+    """The run's environment and what the trial loop needs to know about it (env: one made by
+    the caller, as the Python API's user may give one; else the spec's own)."""
+    env = task_env(spec.task, spec.env) if env is None else env
+    return Task(spec.task, env, spec.u_max, spec.dt, spec.rise_height, spec.reward_gain)
 
 
 def make_agent(spec: RunSpec, dim: int) -> ActorCritic:
@@ -138,6 +141,68 @@ class NoiseSource:
                 out[t] = self.rho * out[t - 1] + scale * xi[t]
             xi = out
         return xi * self.sigma
+
+
+@dataclass
+class Learning:
+    """What one run learns with: its task, its agent, the generator of Eq. (1)'s noise and the
+    trial runner of its backend (start_learning makes them, in the order a run's bytes depend on)."""
+
+    spec: RunSpec
+    task: Task
+    agent: ActorCritic
+    rng: np.random.Generator
+    noise: NoiseSource
+    run_one: Callable
+
+    def trial(self, trial: int, steps_done: int, cut: bool = True) -> tuple[TrialResult, dict]:
+        """One learning trial, numbered `trial`, after steps_done env steps of the run: its result
+        and its row of trials.csv. cut: the trial stops where the spec's budget of env steps ends
+        (else it runs to the env's own end)."""
+        agent, tk = self.agent, self.task
+        res = self.run_one(tk, agent, self.noise.trial(), learn=True, trial=trial,
+                           max_steps=self.spec.step_limit(steps_done) if cut else None)
+        check_networks(agent, trial)
+        row = {"trial": trial, "steps": res.steps, "return": res.ret, "success": int(res.success),
+               "n_actor": agent.actor.n, "n_critic": agent.critic.n, **res.counts, **tk.columns(res)}
+        return res, row
+
+    def evaluate(self) -> list[TrialResult]:
+        """The noise-free policy's episodes after training: the maze's and the humanoid's one from
+        their fixed start; a Gymnasium env's eval_episodes, the k-th reset with eval_seed + k."""
+        spec, tk, agent = self.spec, self.task, self.agent
+        if spec.eval_seed is None:
+            return [self.run_one(tk, agent, None, learn=False)]
+        return [self.run_one(tk, agent, None, learn=False, reset_seed=spec.eval_seed + k)
+                for k in range(spec.eval_episodes)]
+
+
+def start_learning(spec: RunSpec, env=None) -> Learning:
+    """A run's task (on env, if given), its agent and its generator seeded with the run's seed,
+    the env reset with the same seed (a Gymnasium env's start states come from it)."""
+    tk = make_task(spec, env)
+    agent = make_agent(spec, tk.env.observation_space.shape[0])
+    rng = np.random.default_rng(spec.seed)
+    tk.env.reset(seed=spec.seed)
+    noise = NoiseSource(spec.noise, tk.env.max_episode_steps, agent.k, rng)
+    return Learning(spec, tk, agent, rng, noise, trial_runner(spec.backend))
+
+
+COMPILE_NOTICE = ("compiling the learner with numba (once: numba caches it for later runs); this takes "
+                  "about 30-60 s before the first trial")
+
+
+def compile_notice(spec: RunSpec) -> str | None:
+    """The line to print before a run's first trial when its compiled kernels are not in numba's
+    cache yet (None: the numpy reference, or the kernels are cached)."""
+    if spec.backend == "numpy":
+        return None
+    from ..learner.compiled import COMPILED_SOURCES, kernel_cached
+
+    # The maze's whole trial is one kernel beside the maze; every other task steps the learner's.
+    stem, kernel = ("compiled", "maze_trial") if spec.task == "maze" else ("updates", "learner_learn")
+    source = next(p for p in COMPILED_SOURCES if p.stem == stem)
+    return None if kernel_cached(source, kernel) else COMPILE_NOTICE
 
 
 def run_trial(task: Task, agent: ActorCritic, noise: np.ndarray | None, learn: bool, trial: int = 0,

@@ -49,12 +49,31 @@ def make_box_env(env_id: str) -> "BoxTask":
         raise EnvError(f"--env {env_id}: {missing_dependency(str(exc))}") from None
     except ModuleNotFoundError as exc:
         raise EnvError(f"--env {env_id}: {missing_dependency(f'the module {exc.name!r} is not installed')}") from None
-    check_spaces(env_id, env.observation_space, env.action_space)
-    if env.spec is None or env.spec.max_episode_steps is None:
+    try:
+        return box_task(env, f"--env {env_id}")
+    except EnvError:
         env.close()
-        raise EnvError(f"--env {env_id}: the environment has no time limit (max_episode_steps); "
-                       "register it with one")
+        raise
+
+
+def box_task(env: gymnasium.Env, what: str) -> "BoxTask":
+    """An env made elsewhere (gymnasium.make, or by a user) as a BoxTask, or EnvError beginning
+    with `what` saying why it cannot be one."""
+    name = what.removeprefix("--env ")
+    try:
+        check_spaces(name, env.observation_space, env.action_space)
+    except EnvError as exc:
+        raise EnvError(str(exc).replace(f"--env {name}", what, 1)) from None
+    if env.spec is None or env.spec.max_episode_steps is None:
+        raise EnvError(f"{what}: the environment has no time limit (max_episode_steps); "
+                       "register it with one, or make it with gymnasium.make(..., max_episode_steps=N)")
     return BoxTask(env)
+
+
+def box_env_like(env: gymnasium.Env) -> "BoxTask":
+    """A new env of the same registered spec as `env` (its id and keyword arguments), as a
+    BoxTask: the random-policy rollouts run on it, not on the env a run learns on."""
+    return box_task(gymnasium.make(env.spec), f"the env {env.spec.id}")
 
 
 def missing_dependency(message: str) -> str:

@@ -32,7 +32,7 @@ call, i.e. per trial.
 
 Growth happens outside the compiled code: before each step a kernel checks that either network
 has room for one more unit (one allocation per network and step at most, Eqs. 10-11); if not it
-returns NEED_ROOM, the caller grows the network by its own blocks (`GSBFN.reserve`) and calls
+returns NEED_ROOM, the caller grows the network by its own blocks (`BasisNetwork.reserve`) and calls
 again at the same step. Features are a deterministic function of the state and of the live units
 (the grid cells keep their units in row order), so recomputing them on resumption changes
 nothing.
@@ -84,3 +84,9 @@ def stale_caches(sources=COMPILED_SOURCES, stamp: Path = _STAMP) -> int:
 
 
 stale_caches()
+
+
+def kernel_cached(source: Path, kernel: str) -> bool:
+    """Whether numba's cache beside `source` holds the compiled `kernel` (a function of that
+    module): a first call then loads it in about 2 s instead of compiling it for 30-60 s."""
+    return any((Path(source).parent / "__pycache__").glob(f"{Path(source).stem}.{kernel}-*.nbi"))

@@ -1,4 +1,4 @@
-"""The compiled learner's Python side: the kernels' view of a reference GSBFN (its arrays, grid
+"""The compiled learner's Python side: the kernels' view of a reference BasisNetwork (its arrays, grid
 and feature buffers, grown when the network grows), the events decoded into the trainer's
 tuples, and CompiledActorCritic, an ActorCritic's per-step methods on the kernels."""
 
@@ -9,7 +9,7 @@ import weakref
 
 import numpy as np
 
-from ..network import GSBFN, UnitCapError
+from ..network import BasisNetwork, UnitCapError
 from .arrays import (
     ACTOR,
     ALL_ROWS_AT,
@@ -36,7 +36,7 @@ from .features import grid_build
 from .updates import learner_act, learner_begin, learner_end, learner_learn
 
 
-def net_const(net: GSBFN, cut: float) -> NetConst:
+def net_const(net: BasisNetwork, cut: float) -> NetConst:
     p = net.params
     return NetConst(np.ascontiguousarray(net.m, dtype=np.float64), float(p.delta_max), float(p.a_min),
                     float(p.kappa), float(p.eps_max), int(p.t_add), int(p.t_erase), int(p.max_units),
@@ -63,9 +63,9 @@ def grid_geometry(arena, m, cut: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 class NetSide:
-    """The kernels' view of one reference GSBFN and its buffers (resized when the network grew)."""
+    """The kernels' view of one reference BasisNetwork and its buffers (resized when the network grew)."""
 
-    def __init__(self, net: GSBFN, arena, use_grid: bool, cut: float | None = None):
+    def __init__(self, net: BasisNetwork, arena, use_grid: bool, cut: float | None = None):
         self.net = net
         use_grid = use_grid and net.dim == 2
         if cut is None:
