@@ -291,7 +291,7 @@ class GSBFN:
         return trials_csv_bytes(self.task, self._rows)
 
     # ------------------------------------------------------------------ save and load
-    def save(self, path: str | Path) -> None:
+    def save(self, path) -> None:
         """One zip: the configuration, method, seed and env id (and a Gymnasium env's calibration)
         the spec is made from, the networks with their traces and ages, the generators' states
         (the noise's, the env's start states', predict's) and the episodes' rows. Exact: learning
@@ -315,10 +315,13 @@ class GSBFN:
             for name, data in parts.items():  # fixed dates: the same model, the same bytes
                 z.writestr(zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0)), data,
                            compress_type=zipfile.ZIP_DEFLATED)
-        atomic_write_bytes(path, buf.getvalue())
+        if hasattr(path, "write"):  # a file object, as SB3's save takes
+            path.write(buf.getvalue())
+        else:
+            atomic_write_bytes(path, buf.getvalue())
 
     @classmethod
-    def load(cls, path: str | Path, env=None, verbose: int = 0) -> "GSBFN":
+    def load(cls, path, env=None, verbose: int = 0) -> "GSBFN":
         """A saved model, on `env` (an instance of the same spaces) or on a new env of its id."""
         with zipfile.ZipFile(path) as z:
             meta = json.loads(z.read("model.json"))
@@ -327,6 +330,13 @@ class GSBFN:
             episodes = dict(np.load(io.BytesIO(z.read("episodes.npz"))))
         if meta.get("format") != SAVE_FORMAT:
             raise ConfigError(f"{path}: a saved model of format {meta.get('format')}; this code reads {SAVE_FORMAT}")
+        if env is not None and not isinstance(env, str):
+            shape, act = list(env.observation_space.shape), env.action_space
+            low, high = np.asarray(getattr(act, "low", np.nan)).tolist(), np.asarray(getattr(act, "high", np.nan)).tolist()
+            if shape != meta["observation_shape"] or low != meta["action_low"] or high != meta["action_high"]:
+                raise EnvError(f"GSBFN.load(env=...): the env's spaces (observation {tuple(shape)}, action "
+                               f"[{low}, {high}]) are not the saved model's (observation "
+                               f"{tuple(meta['observation_shape'])}, action [{meta['action_low']}, {meta['action_high']}])")
         model = cls.__new__(cls)
         model.task, model.method, model.seed, model.verbose = meta["task"], meta["method"], meta["seed"], verbose
         model.config, model.env_id = meta["config"], meta["env_id"]
@@ -335,11 +345,6 @@ class GSBFN:
         if cal is not None:
             cal = Calibration(**{k: tuple(v) if isinstance(v, list) else v for k, v in cal.items()})
         model._setup(env if env is not None else model.env_id, cal)
-        shape, low, high = list(model.observation_space.shape), model.action_space.low, model.action_space.high
-        if shape != meta["observation_shape"] or low.tolist() != meta["action_low"] or high.tolist() != meta["action_high"]:
-            raise EnvError(f"GSBFN.load(env=...): the env's spaces (observation {tuple(shape)}, action "
-                           f"[{low.tolist()}, {high.tolist()}]) are not the saved model's (observation "
-                           f"{tuple(meta['observation_shape'])}, action [{meta['action_low']}, {meta['action_high']}])")
         run = model._learning
         run.agent.load_state_dict(networks)
         run.rng.bit_generator.state = generators["noise"]

@@ -71,9 +71,20 @@ def box_task(env: gymnasium.Env, what: str) -> "BoxTask":
 
 
 def box_env_like(env: gymnasium.Env) -> "BoxTask":
-    """A new env of the same registered spec as `env` (its id and keyword arguments), as a
-    BoxTask: the random-policy rollouts run on it, not on the env a run learns on."""
-    return box_task(gymnasium.make(env.spec), f"the env {env.spec.id}")
+    """A second env like `env`, as a BoxTask, so that the random-policy rollouts do not run on the
+    env a run learns on: made anew from its spec (its id, keyword arguments and wrappers), or, where
+    a wrapper cannot be made again from the spec (one without recorded arguments), a deep copy."""
+    try:
+        other = gymnasium.make(env.spec)
+    except (ValueError, TypeError, gymnasium.error.Error):
+        import copy
+
+        try:
+            other = copy.deepcopy(env)
+        except Exception as exc:  # (what a copy of an arbitrary env raises is the env's own)
+            raise EnvError(f"the env {env.spec.id}: no second env like it can be made for the random-policy "
+                           f"rollouts (neither from its spec nor by a copy: {exc}); pass its id instead") from None
+    return box_task(other, f"the env {env.spec.id}")
 
 
 def missing_dependency(message: str) -> str:
