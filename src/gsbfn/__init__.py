@@ -3,7 +3,7 @@
 `from gsbfn import GSBFN` is the Python API (run/model.py, docs/api.md); it is imported on first
 use, so that `import gsbfn` loads neither numba nor DART."""
 
-__version__ = "0.1.0"
+from .core import VERSION as __version__
 
 from . import tasks  # noqa: E402,F401  (registers the tasks with Gymnasium: gsbfn/ContinuousMaze-v0, ...)
 

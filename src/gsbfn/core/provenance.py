@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from numpy._core import _multiarray_umath
 
-from .. import __version__
+from . import VERSION as __version__
 
 PACKAGES = ("numpy", "numba", "llvmlite", "scipy", "gymnasium", "dartpy", "rerun-sdk", "matplotlib", "pyyaml",
             "jsonschema", "snakemake")
