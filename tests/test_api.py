@@ -269,3 +269,10 @@ def test_a_callback_sees_every_episode_and_can_stop_learning():
     seen = []
     model = GSBFN("Pendulum-v1", **PENDULUM).learn(2000, callback=lambda m, ep: seen.append(ep["trial"]) or ep["trial"] < 3)
     assert seen == [1, 2, 3] and model.num_timesteps == 600
+
+
+def test_the_api_page_names_every_keyword_and_public_method(root):
+    page = (root / "docs" / "api.md").read_text()
+    public = [n for n in vars(GSBFN) if not n.startswith("_")]
+    missing = [n for n in [*M.KEYWORDS, *public] if f"`{n}" not in page and f"{n}`" not in page and f", `{n}`" not in page]
+    assert public and not missing, missing
