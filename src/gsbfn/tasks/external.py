@@ -49,12 +49,42 @@ def make_box_env(env_id: str) -> "BoxTask":
         raise EnvError(f"--env {env_id}: {missing_dependency(str(exc))}") from None
     except ModuleNotFoundError as exc:
         raise EnvError(f"--env {env_id}: {missing_dependency(f'the module {exc.name!r} is not installed')}") from None
-    check_spaces(env_id, env.observation_space, env.action_space)
-    if env.spec is None or env.spec.max_episode_steps is None:
+    try:
+        return box_task(env, f"--env {env_id}")
+    except EnvError:
         env.close()
-        raise EnvError(f"--env {env_id}: the environment has no time limit (max_episode_steps); "
-                       "register it with one")
+        raise
+
+
+def box_task(env: gymnasium.Env, what: str) -> "BoxTask":
+    """An env made elsewhere (gymnasium.make, or by a user) as a BoxTask, or EnvError beginning
+    with `what` saying why it cannot be one."""
+    name = what.removeprefix("--env ")
+    try:
+        check_spaces(name, env.observation_space, env.action_space)
+    except EnvError as exc:
+        raise EnvError(str(exc).replace(f"--env {name}", what, 1)) from None
+    if env.spec is None or env.spec.max_episode_steps is None:
+        raise EnvError(f"{what}: the environment has no time limit (max_episode_steps); "
+                       "register it with one, or make it with gymnasium.make(..., max_episode_steps=N)")
     return BoxTask(env)
+
+
+def box_env_like(env: gymnasium.Env) -> "BoxTask":
+    """A second env like `env`, as a BoxTask, so that the random-policy rollouts do not run on the
+    env a run learns on: made anew from its spec (its id, keyword arguments and wrappers), or, where
+    a wrapper cannot be made again from the spec (one without recorded arguments), a deep copy."""
+    try:
+        other = gymnasium.make(env.spec)
+    except (ValueError, TypeError, gymnasium.error.Error):
+        import copy
+
+        try:
+            other = copy.deepcopy(env)
+        except Exception as exc:  # (what a copy of an arbitrary env raises is the env's own)
+            raise EnvError(f"the env {env.spec.id}: no second env like it can be made for the random-policy "
+                           f"rollouts (neither from its spec nor by a copy: {exc}); pass its id instead") from None
+    return box_task(other, f"the env {env.spec.id}")
 
 
 def missing_dependency(message: str) -> str:
