@@ -42,6 +42,8 @@ maze:                # Sec. 4.1
     noise: {model: gaussian, sigma: 1.0, correlation: 0.0}
     goal_value: zero
     reset_activation_trace: true
+    # actor_trace: true    # beyond the paper: Eq. (4) through an actor eligibility trace z_ij (absent: off, Eq. 4 as printed)
+    # actor_lambda: 0.6    # its decay lambda_a, in the unit of lambda_per (absent: lambda)
   network:
     shape: [4.0, 4.0]        # M = diag(4.0, 4.0)
     delta_max: 0.5
@@ -92,6 +94,8 @@ humanoid:            # Sec. 4.2, simulated in DART (the paper used ODE)
     noise: {model: gaussian, sigma: 0.1, correlation: 0.0}   # see the schema: the maze's 1.0 grows thousands of units
     goal_value: zero
     reset_activation_trace: true
+    # actor_trace: true    # beyond the paper: Eq. (4) through an actor eligibility trace z_ij (absent: off, Eq. 4 as printed)
+    # actor_lambda: 0.6    # its decay lambda_a, in the unit of lambda_per (absent: lambda)
   network:
     shape: [2.0, 0.57, 2.0, 0.57, 2.0, 0.57, 2.0, 0.57]   # the paper's 6 entries + (2.0, 0.57) for the pitch pair
     delta_max: 0.5
@@ -255,6 +259,8 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
       noise: {model: gaussian, sigma: 1.0, correlation: 0.0}
       goal_value: zero
       reset_activation_trace: true
+      # actor_trace: true    # beyond the paper: Eq. (4) through an actor eligibility trace z_ij (absent: off, Eq. 4 as printed)
+      # actor_lambda: 0.6    # its decay lambda_a, in the unit of lambda_per (absent: lambda)
     network:
       delta_max: 0.5
       a_min: 0.4

@@ -58,6 +58,23 @@ $defs:
         description: "eps_i (Eq. 12) restarts at 0 with each trial, as the eligibility trace e_i does."
         type: boolean
         default: true
+      actor_trace:
+        description: >
+          Beyond the paper. true: the actor gets an eligibility trace, z_ij <- gamma lambda_a z_ij
+          + n_j b_i(s(t)) and omega_ij += beta delta z_ij (the actor-critic with traces of Sutton
+          & Barto 2018, Sec. 13.5), so that a late TD error is credited to earlier actions;
+          restarted with each trial like e_i. Absent or false: Eq. (4) as printed,
+          omega_ij += beta delta n_j b_i(s(t)). No default is filled in, so that a configuration
+          without the key resolves (and is hashed, in checkpoints and reports) as before the
+          option existed.
+        type: boolean
+      actor_lambda:
+        description: >
+          Beyond the paper: lambda_a, the decay of the actor trace (actor_trace only), in the
+          unit of lambda_per. Absent: the critic's lambda of Eq. (6). 0 gives Eq. (4) as printed.
+        type: number
+        minimum: 0
+        maximum: 1
   network:
     type: object
     additionalProperties: false

@@ -32,6 +32,11 @@ class AgentParams:
     """V(s(t+dt)) = 0 when the task says the trial terminated (goal reached / fallen)."""
     reset_activation_trace: bool = True
     """eps_i (Eq. 12) restarts at 0 with each trial, like the eligibility trace."""
+    actor_trace: bool = False
+    """Beyond the paper: the actor's update of Eq. (4) through an eligibility trace z_ij
+    (Sutton & Barto 2018, Sec. 13.5); False: Eq. (4) as printed."""
+    actor_lam: float = 0.0
+    """lambda_a, the actor trace's decay per control step (actor_trace only; 0 is Eq. 4 as printed)."""
 
 
 def g(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -47,7 +52,7 @@ class ActorCritic:
         self.p = params
         self.k = len(params.u_max)
         self.u_max = np.asarray(params.u_max, dtype=np.float64)
-        self.actor = BasisNetwork(dim, self.k, actor_net, name="actor")
+        self.actor = BasisNetwork(dim, self.k, actor_net, name="actor", output_trace=params.actor_trace)
         self.critic = BasisNetwork(dim, 1, critic_net, name="critic")
         # Reusable buffers: features of s(t) for both networks, of s(t+dt) for the critic.
         self.f_actor = Features(actor_net.initial_capacity)
@@ -106,8 +111,16 @@ class ActorCritic:
                 self._upd = np.zeros((len(actor.c), self.k))
             upd = self._upd[:na]
             np.multiply(fa.b[:, None], self.noise, out=upd)  # n_j(t) b_i(s(t))
-            upd *= p.beta * delta
-            actor.w[:na] += upd  # omega_ij += beta delta n_j b_i    # Eq. (4)
+            if p.actor_trace:
+                # Eq. (4) with an actor trace (Sutton & Barto 2018, Sec. 13.5)
+                z = actor.z[:na]
+                z *= p.gamma * p.actor_lam
+                z += upd  # z_ij <- gamma lambda_a z_ij + n_j b_i(s(t))
+                np.multiply(z, p.beta * delta, out=upd)
+                actor.w[:na] += upd  # omega_ij += beta delta z_ij
+            else:
+                upd *= p.beta * delta
+                actor.w[:na] += upd  # omega_ij += beta delta n_j b_i    # Eq. (4)
         nc = critic.n
         if nc:
             e = critic.e[:nc]

@@ -3,7 +3,10 @@ and allocation/elimination (AE-GSBFN, Sec. 3.2).
 
 One network holds N units; unit i has a centre c_i, an output weight row w_i (one entry per
 output: the actor's omega_ij of Eq. (1), or the critic's v_i of Eq. (3)), a critic eligibility
-trace e_i (Eq. 6), an activation trace eps_i (Eq. 12) and an age tau_i. All per-unit arrays live
+trace e_i (Eq. 6), an activation trace eps_i (Eq. 12) and an age tau_i; a network made with
+`output_trace` (the actor with agent.actor_trace, beyond the paper) also has a trace z_i of one
+entry per output beside its weights, which is allocated, eliminated and grown with them (without
+it, z has no columns, so that nothing is done for it). All per-unit arrays live
 in preallocated blocks of `capacity` rows; rows 0..N-1 are the live units. Growing the network
 past its capacity enlarges every block by `growth_block` rows at once, so a step never allocates.
 Eliminating unit i moves the last live unit into row i (order is not meaningful, and stays
@@ -107,7 +110,7 @@ class BasisNetwork:
     added or removed are stale: compute them again.
     """
 
-    def __init__(self, dim: int, n_out: int, params: NetworkParams, name: str = "net"):
+    def __init__(self, dim: int, n_out: int, params: NetworkParams, name: str = "net", output_trace: bool = False):
         if len(params.shape) != dim:
             raise ValueError(f"{name}: shape matrix has {len(params.shape)} entries, state has {dim}")
         self.name = name
@@ -120,6 +123,7 @@ class BasisNetwork:
         self.c = np.zeros((cap, dim))  # centres c_i
         self.w = np.zeros((cap, n_out))  # output weights (omega_ij or v_i)
         self.e = np.zeros(cap)  # eligibility trace e_i, Eq. (6) (critic)
+        self.z = np.zeros((cap, n_out if output_trace else 0))  # trace z_ij of the weights (actor_trace)
         self.eps = np.zeros(cap)  # activation trace eps_i, Eq. (12)
         self.tau = np.zeros(cap, dtype=np.int64)  # existing time tau_i, in steps
         self.ids = np.zeros(cap, dtype=np.int64)  # stable identity of each unit, for the record
@@ -178,6 +182,7 @@ class BasisNetwork:
         self.c[i] = s  # c_i = s                                   # Eq. (10)
         self.w[i] = 0.0  # omega_i = 0
         self.e[i] = 0.0
+        self.z[i] = 0.0
         self.eps[i] = 0.0
         self.tau[i] = 0
         self.ids[i] = self.next_id
@@ -193,7 +198,7 @@ class BasisNetwork:
 
     def _grow(self):
         extra = self.params.growth_block
-        for attr in ("c", "w", "e", "eps", "tau", "ids", "_d"):
+        for attr in ("c", "w", "z", "e", "eps", "tau", "ids", "_d"):
             old = getattr(self, attr)
             new = np.zeros((len(old) + extra,) + old.shape[1:], dtype=old.dtype)
             new[: len(old)] = old
@@ -231,14 +236,15 @@ class BasisNetwork:
 
     def _remove(self, i: int):
         last = self.n - 1
-        for arr in (self.c, self.w, self.e, self.eps, self.tau, self.ids):
+        for arr in (self.c, self.w, self.z, self.e, self.eps, self.tau, self.ids):
             arr[i] = arr[last]
         self.n = last
 
     # ---------------------------------------------------------------- state
     def reset_trial_traces(self, reset_activation_trace: bool):
-        """At a trial start: e_i = 0 always (a new episode); eps_i = 0 if configured."""
+        """At a trial start: e_i = 0 and z_ij = 0 always (a new episode); eps_i = 0 if configured."""
         self.e[: self.n] = 0.0
+        self.z[: self.n] = 0.0
         if reset_activation_trace:
             self.eps[: self.n] = 0.0
 
@@ -257,6 +263,8 @@ class BasisNetwork:
         self.c[:n] = d["centres"]
         self.w[:n] = d["weights"]
         self.e[:n] = d["eligibility"]
+        if self.z.shape[1]:
+            self.z[:n] = d["output_trace"]
         self.eps[:n] = d["activation_trace"]
         self.tau[:n] = d["age"]
         self.ids[:n] = d["ids"]
@@ -266,7 +274,7 @@ class BasisNetwork:
     def state_dict(self) -> dict[str, np.ndarray]:
         """Everything needed to rebuild this network exactly (live rows only)."""
         n = self.n
-        return {
+        out = {
             "centres": self.c[:n].copy(),
             "weights": self.w[:n].copy(),
             "eligibility": self.e[:n].copy(),
@@ -276,3 +284,6 @@ class BasisNetwork:
             "next_id": np.int64(self.next_id),
             "eta": np.int64(self.eta),
         }
+        if self.z.shape[1]:  # (only with the trace: the files of a run without it stay as they were)
+            out["output_trace"] = self.z[:n].copy()
+        return out

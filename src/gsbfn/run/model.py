@@ -43,6 +43,7 @@ KEYWORDS = {
     "lambda_": "agent.lambda", "lambda_per": "agent.lambda_per", "noise_model": "agent.noise.model",
     "noise_sigma": "agent.noise.sigma", "noise_correlation": "agent.noise.correlation",
     "goal_value": "agent.goal_value", "reset_activation_trace": "agent.reset_activation_trace",
+    "actor_trace": "agent.actor_trace", "actor_lambda": "agent.actor_lambda",  # (beyond the paper)
     # the basis networks (Eqs. 8-13)
     "shape": "network.shape", "delta_max": "network.delta_max", "a_min": "network.a_min",
     "allocation_test": "network.allocation_test", "T_add": "network.T_add", "kappa": "network.kappa",

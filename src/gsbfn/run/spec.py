@@ -173,14 +173,19 @@ def network_params(task_cfg: dict, method: str, dt: float) -> NetworkParams:
 
 def agent_params(task_cfg: dict, u_max: tuple[float, ...]) -> AgentParams:
     a = task_cfg["agent"]
+    dt = task_dt(task_cfg)
+    actor_trace = bool(a.get("actor_trace", False))  # (no schema default: absent is off)
     return AgentParams(
         gamma=step_discount(task_cfg),  # Eq. (2), per control step
         beta=float(a["beta"]),
         alpha=float(a["alpha"]),
-        lam=per_step(a["lambda"], a["lambda_per"], task_dt(task_cfg)),  # Eq. (6), per control step
+        lam=per_step(a["lambda"], a["lambda_per"], dt),  # Eq. (6), per control step
         u_max=tuple(float(v) for v in u_max),
         terminal_value_zero=(a["goal_value"] == "zero"),
         reset_activation_trace=bool(a["reset_activation_trace"]),
+        actor_trace=actor_trace,
+        # lambda_a of the actor trace, per control step; absent: the critic's lambda
+        actor_lam=per_step(a.get("actor_lambda", a["lambda"]), a["lambda_per"], dt) if actor_trace else 0.0,
     )
 
 

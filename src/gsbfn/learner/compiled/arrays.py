@@ -45,6 +45,7 @@ class NetArrays(NamedTuple):
     eps: np.ndarray  # (cap,) activation trace eps_i, Eq. (12)
     tau: np.ndarray  # (cap,) int64 age tau_i
     ids: np.ndarray  # (cap,) int64 unit ids
+    z: np.ndarray  # (cap, n_out) trace z_ij of the weights (actor_trace), or (cap, 0) without it
     state: np.ndarray  # int64 [n, next_id, eta]
 
 
@@ -101,3 +102,5 @@ class AgentConst(NamedTuple):
     lam: float
     u_max: np.ndarray  # u_j^max of Eq. (1)
     terminal_zero: bool
+    actor_trace: bool  # Eq. (4) through the actor trace z_ij (beyond the paper)
+    actor_lam: float  # lambda_a of that trace

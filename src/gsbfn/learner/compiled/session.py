@@ -90,7 +90,7 @@ class NetSide:
         (made anew only after the network grew or the grid needed more slots)."""
         net = self.net
         self.state[0], self.state[1], self.state[2] = net.n, net.next_id, net.eta
-        now = (net.c, net.w, net.e, net.eps, net.tau, net.ids)
+        now = (net.c, net.w, net.e, net.eps, net.tau, net.ids, net.z)
         if len(now) != len(self._views_of) or any(a is not b for a, b in zip(now, self._views_of)) \
                 or self._index.cell_rows is not self.cell_rows:
             cap = len(net.c)
@@ -168,7 +168,8 @@ def trial_buffers(obj, agent, actor: NetSide, critic: NetSide):
     per-trial state arrays and the event buffers (grown on demand), set on obj."""
     ap = agent.p
     obj.agent_c = AgentConst(float(ap.gamma), float(ap.beta), float(ap.alpha), float(ap.lam),
-                             np.ascontiguousarray(agent.u_max, dtype=np.float64), bool(ap.terminal_value_zero))
+                             np.ascontiguousarray(agent.u_max, dtype=np.float64), bool(ap.terminal_value_zero),
+                             bool(ap.actor_trace), float(ap.actor_lam))
     obj.actor, obj.critic = actor, critic
     obj.dim = agent.actor.dim
     obj.trial_f = np.zeros(6)

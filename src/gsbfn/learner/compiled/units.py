@@ -27,15 +27,23 @@ def needs_room(net, con, ix, s):
     return True
 
 
+@njit(cache=True, inline="always")
+def _any_nonzero(z, i):
+    for o in range(z.shape[1]):  # (no columns without the actor trace)
+        if z[i, o] != 0.0:
+            return True
+    return False
+
+
 @njit(cache=True)
 def activity_begin(net, ix):
-    """At a call's start: the active rows, those with e_i or eps_i nonzero (the per-unit trace
-    updates, Eqs. 5-6 and 12, leave every other row as it is, so only these are visited), and
-    the ages as birth steps of a clock starting at 0 (so that an age costs nothing per step)."""
+    """At a call's start: the active rows, those with e_i, eps_i or a z_ij nonzero (the per-unit
+    trace updates, Eqs. 4-6 and 12, leave every other row as it is, so only these are visited),
+    and the ages as birth steps of a clock starting at 0 (so that an age costs nothing per step)."""
     k = 0
     for i in range(net.state[NS_N]):
         ix.birth[i] = -net.tau[i]
-        if net.e[i] != 0.0 or net.eps[i] != 0.0:
+        if net.e[i] != 0.0 or net.eps[i] != 0.0 or _any_nonzero(net.z, i):
             ix.act[k] = i
             ix.pos[i] = k
             k += 1
@@ -75,6 +83,8 @@ def allocate(net, con, ix, s):
         ix.ct[j, n] = s[j]
     for o in range(net.w.shape[1]):
         net.w[n, o] = 0.0  # omega_i = 0
+    for o in range(net.z.shape[1]):
+        net.z[n, o] = 0.0
     net.e[n] = 0.0
     net.eps[n] = 0.0
     ix.birth[n] = ix.meta[1]  # tau = 0 (tau is written from the birth steps at the call's end)
@@ -95,6 +105,8 @@ def remove(net, ix, i):
         ix.ct[j, i] = ix.ct[j, last]
     for o in range(net.w.shape[1]):
         net.w[i, o] = net.w[last, o]
+    for o in range(net.z.shape[1]):  # the unit's trace goes with it
+        net.z[i, o] = net.z[last, o]
     net.e[i] = net.e[last]
     net.eps[i] = net.eps[last]
     net.ids[i] = net.ids[last]

@@ -44,6 +44,14 @@ def _critic_row(e, w, b, i, gl, ad):
 
 
 @njit(cache=True, inline="always")
+def _actor_trace_row(z, w, b, n_row, i, gl, bd):
+    bi = b[i]
+    for j in range(n_row.shape[0]):
+        z[i, j] = z[i, j] * gl + bi * n_row[j]  # z_ij <- gamma lambda_a z_ij + n_j b_i(s(t))
+        w[i, j] += bd * z[i, j]  # omega_ij += beta delta z_ij
+
+
+@njit(cache=True, inline="always")
 def act_step(ag, actor, actor_c, actor_ix, fa, s, n_row, u):
     """u_j = u_j^max g(sum_i omega_ij b_i(s) + n_j), g(x) = tanh(x / 2), with the actor's
     features of s written to fa.                                                      Eq. (1)"""
@@ -74,10 +82,24 @@ def learn_step(ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc
     # ---- actor: omega_ij += beta delta n_j b_i(s(t))                                Eq. (4)
     bd = ag.beta * delta
     k = n_row.shape[0]
-    for jj in range(fa.kept[0]):
-        i = fa.rows[jj]
-        for j in range(k):
-            actor.w[i, j] += (fa.b[i] * n_row[j]) * bd
+    if actor_c.eliminate or ag.actor_trace:
+        join_active(actor_ix, fa)  # (for eps_i, Eq. 12, and z_ij: rows with a trace are visited)
+    if ag.actor_trace:
+        # Eq. (4) with an actor trace (Sutton & Barto 2018, Sec. 13.5), on every row whose z_ij
+        # or b_i is nonzero (the active rows, or all of them)
+        gl_a = ag.gamma * ag.actor_lam
+        z, w_a, b_a, act_a = actor.z, actor.w, fa.b, actor_ix.act
+        if visit_all_rows(actor, actor_c, actor_ix):
+            for i in range(actor.state[NS_N]):
+                _actor_trace_row(z, w_a, b_a, n_row, i, gl_a, bd)
+        else:
+            for j in range(actor_ix.meta[0]):
+                _actor_trace_row(z, w_a, b_a, n_row, act_a[j], gl_a, bd)
+    else:
+        for jj in range(fa.kept[0]):
+            i = fa.rows[jj]
+            for j in range(k):
+                actor.w[i, j] += (fa.b[i] * n_row[j]) * bd
     # ---- critic: e_i <- gamma lambda e_i + b_i (Eq. 6); v_i += alpha delta e_i (Eq. 5)
     gl = ag.gamma * ag.lam
     ad = ag.alpha * delta
@@ -89,8 +111,6 @@ def learn_step(ag, actor, actor_c, actor_ix, fa, critic, critic_c, critic_ix, fc
     else:
         for j in range(critic_ix.meta[0]):  # every row with e_i != 0 or b_i != 0
             _critic_row(e, w_c, b_c, act[j], gl, ad)
-    if actor_c.eliminate:
-        join_active(actor_ix, fa)
     # ---- AE-GSBFN: traces and elimination (Eqs. 12-13). Eliminating resets eta to
     # 0 <= T_add, so that network cannot also allocate in this step.
     rem_a = eliminate(actor, actor_c, actor_ix, fa, s, t, ACTOR, ev_i, ev_f, ev_n)
