@@ -314,29 +314,27 @@ def test_a_saved_and_loaded_model_with_the_trace_learns_on_to_the_bytes_of_an_un
 
 # ---------------------------------------------------------------------- cost
 def test_the_reference_step_allocates_no_more_with_the_trace():
-    """With 2000 units the trace is 32 kB: one step of learn() with it allocates what one
-    without it does (no temporary of the trace's size)."""
+    """With 20,000 actor units the trace is 320 kB: one step of learn() with it allocates no more
+    than one without it (no temporary of the trace's size; the critic has one unit, so that
+    nothing else of learn() scales with N)."""
     peaks = {}
-    rng = np.random.default_rng(0)
-    centres = rng.uniform(0.0, 10.0, (2000, 2))
+    centres = np.random.default_rng(0).uniform(0.0, 10.0, (20_000, 2))
     for on in (False, True):
         ap = AgentParams(gamma=0.9, beta=0.1, alpha=0.02, lam=0.6, u_max=(0.5, 0.5), actor_trace=on, actor_lam=0.6)
-        p = net_params(eliminate=False, delta_max=1e9, initial_capacity=2048)  # no unit is added
+        p = net_params(eliminate=False, delta_max=1e9, initial_capacity=20_480, max_units=30_000)  # nothing added
         ag = ActorCritic(2, ap, p, p)
         for c in centres:
             ag.actor.allocate(c)
-            ag.critic.allocate(c)
-        s = np.array([5.0, 5.0])
+        ag.critic.allocate(centres[0])
+        s, n = np.array([5.0, 5.0]), np.array([0.3, -0.1])
         ag.begin_trial(s)
-        for _ in range(3):  # warm up
-            ag.act(s, np.array([0.3, -0.1]))
+        for _ in range(3):
+            ag.act(s, n)
             ag.learn(s, -1.0, s + 0.01, False)
+        ag.act(s, n)
         tracemalloc.start()
-        tracemalloc.reset_peak()
         base = tracemalloc.get_traced_memory()[0]
-        for _ in range(5):
-            ag.act(s, np.array([0.3, -0.1]))
-            ag.learn(s, -1.0, s + 0.01, False)
+        ag.learn(s, -1.0, s + 0.01, False)
         peaks[on] = tracemalloc.get_traced_memory()[1] - base
         tracemalloc.stop()
-    assert peaks[True] < peaks[False] + 8_000, peaks
+    assert peaks[True] < peaks[False] + 16_000, peaks  # (an (N, 2) temporary would add 320 kB)
