@@ -25,9 +25,9 @@ against the reference and checks that the compiled path agrees with itself bit f
 often a trial is interrupted and resumed.
 
 Cost per step: the features touch only the grid cells near the state; the per-unit trace updates
-(Eqs. 5-6, 12, and Eq. 4 with the actor trace) visit only the "active" rows, those with a nonzero trace (every other row would
-be left as it is: 0 * decay + 0 = 0, w + 0 = w), and ages are kept as birth steps, so that no
-step is O(N). What is O(N) (grid and active rows rebuilt, ages written back) happens once per
+(Eqs. 5-6, 12, and Eq. 4 with the actor trace) visit only the "active" rows, those with a
+nonzero trace (every other row would be left as it is: 0 * decay + 0 = 0, w + 0 = w), and ages
+are kept as birth steps, so that no step is O(N). What is O(N) (grid and active rows rebuilt, ages written back) happens once per
 call, i.e. per trial.
 
 Growth happens outside the compiled code: before each step a kernel checks that either network
