@@ -215,9 +215,10 @@ from pathlib import Path
 import gsbfn.run.recording as R
 import gsbfn.run.train as T
 from gsbfn.core import config as C
+from gsbfn.run.spec import make_run_spec
 task, backend, out, trials = sys.argv[1], sys.argv[2], Path(sys.argv[3]), int(sys.argv[4])
 cfg = C.resolve({task: {"backend": backend}})
-T.train(task, "ae", 1, out.with_name(out.name + "-warm-up"), cfg, trials=1, progress=None, record=True)
+T.train(make_run_spec(cfg, task, "ae", 1, trials=1), out.with_name(out.name + "-warm-up"), progress=None, record=True)
 spent = [0.0]
 write = R.write_recording
 def timed(*a, **k):
@@ -226,7 +227,7 @@ def timed(*a, **k):
     spent[0] += time.perf_counter() - t0
 R.write_recording = timed
 t0 = time.perf_counter()
-run = T.train(task, "ae", 1, out, cfg, trials=trials, progress=None, record=True)
+run = T.train(make_run_spec(cfg, task, "ae", 1, trials=trials), out, progress=None, record=True)
 wall = time.perf_counter() - t0
 print(json.dumps({"wall_s": wall, "recording_s": spent[0], "steps": run["summary"]["total_steps"],
                   "n_actor": run["summary"]["n_actor"],

@@ -245,6 +245,7 @@ def test_set_types_its_values_by_the_schema():
 def test_a_line_says_when_the_learner_is_about_to_be_compiled(tmp_path, monkeypatch):
     from gsbfn.learner.compiled import kernel_cached
     from gsbfn.run import train as T
+    from gsbfn.run.spec import make_run_spec
     from gsbfn.run.trial import COMPILE_NOTICE, compile_notice
 
     src = tmp_path / "kernels.py"
@@ -255,7 +256,7 @@ def test_a_line_says_when_the_learner_is_about_to_be_compiled(tmp_path, monkeypa
     assert compile_notice(GSBFN("Pendulum-v1", backend="numpy").spec) is None
     monkeypatch.setattr(T, "compile_notice", lambda spec: COMPILE_NOTICE)
     err = io.StringIO()
-    T.train("maze", "a", 1, tmp_path / "run", C.resolve({}), trials=1, progress=err, record=False)
+    T.train(make_run_spec(C.resolve({}), "maze", "a", 1, trials=1), tmp_path / "run", progress=err, record=False)
     assert err.getvalue().splitlines()[0] == f"[maze/a/seed1] {COMPILE_NOTICE}" and "30-60 s" in COMPILE_NOTICE
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from gsbfn.core import config as C
 from gsbfn.learner.grid import CoveringGrid, covering_grid, max_activation
-from gsbfn.run.spec import humanoid_grid, maze_grid, run_spec
+from gsbfn.run.spec import humanoid_grid, make_run_spec, maze_grid, run_spec
 from gsbfn.run.train import train
 from gsbfn.run.trial import NoiseSource, make_agent, make_task, run_trial
 from gsbfn.tasks.maze.compiled import run_maze_trial
@@ -156,7 +156,7 @@ def test_compiled_grid_trials_agree_with_the_reference(backend):
 
 def test_grid_run_files_and_determinism(tmp_path):
     cfg = C.resolve({"maze": {"trials": 5}})
-    runs = [train("maze", "grid", 4, tmp_path / f"r{i}", cfg, progress=None, record=False) for i in (1, 2)]
+    runs = [train(make_run_spec(cfg, "maze", "grid", 4), tmp_path / f"r{i}", progress=None, record=False) for i in (1, 2)]
     s = runs[0]["summary"]
     assert (s["n_actor"], s["n_critic"]) == (225, 225)
     for name in ("trials.csv", "network.npz", "motions.npz"):

@@ -15,7 +15,8 @@ from conftest import subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.files import read_trials_csv
 from gsbfn.pipeline.data import check_manifest, made_by, manifest, notice, pack
-from gsbfn.run.train import GYM, train
+from gsbfn.run.spec import GYM, make_run_spec
+from gsbfn.run.train import train
 
 
 @pytest.fixture(scope="module")
@@ -24,10 +25,10 @@ def results(tmp_path_factory):
     root = tmp_path_factory.mktemp("results")
     cfg = C.resolve({"maze": {"trials": 12, "recording": {"path_every": 4}},
                      "humanoid": {"trials": 3, "env": {"t_total": 1.0}, "recording": {"path_every": 1}}})
-    train("maze", "ae", 1, root / "maze" / "ae" / "seed1", cfg, progress=None, record=False)
-    train("humanoid", "a", 1, root / "humanoid" / "a" / "seed1", cfg, progress=None, record=False)
-    train(GYM, "a", 1, root / "ladder" / "Pendulum-v1" / "a" / "seed1", cfg, env_id="Pendulum-v1", env_steps=600,
-          progress=None, record=False)
+    train(make_run_spec(cfg, "maze", "ae", 1), root / "maze" / "ae" / "seed1", progress=None, record=False)
+    train(make_run_spec(cfg, "humanoid", "a", 1), root / "humanoid" / "a" / "seed1", progress=None, record=False)
+    train(make_run_spec(cfg, GYM, "a", 1, env_id="Pendulum-v1", env_steps=600),
+          root / "ladder" / "Pendulum-v1" / "a" / "seed1", progress=None, record=False)
     return root
 
 

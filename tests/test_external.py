@@ -19,7 +19,8 @@ from gsbfn.core import config as C
 from gsbfn.core.errors import EnvError
 from gsbfn.core.files import read_trials_csv
 from gsbfn.run import spec as RS
-from gsbfn.run.train import CHECKPOINT, GYM, gym_calibration, train
+from gsbfn.run.spec import GYM, make_run_spec
+from gsbfn.run.train import CHECKPOINT, train
 from gsbfn.run.trial import Task, run_trial
 from gsbfn.tasks.external import (BoxTask, calibrate, idle_policy_returns, make_box_env, missing_dependency,
                                   random_policy_returns)
@@ -74,7 +75,8 @@ def cfg_with(**learner) -> dict:
 
 def test_the_rule_sets_m_from_the_random_policy_s_spread_and_the_reward_s_scale():
     cfg = cfg_with(shape_scale=2.0, reward_rms=3.0, calibration={"episodes": 4, "seed": 7})
-    cal, u_max, box = gym_calibration(cfg, "Pendulum-v1")
+    spec = make_run_spec(cfg, GYM, "a", 1, env_id="Pendulum-v1")
+    cal = spec.calibration
     # By hand: the same random rollouts.
     env = make_box_env("Pendulum-v1")
     rng = np.random.default_rng(7)
@@ -92,7 +94,6 @@ def test_the_rule_sets_m_from_the_random_policy_s_spread_and_the_reward_s_scale(
     assert cal.lengths == (200, 200, 200, 200) and len(x) == 804
     np.testing.assert_array_equal(cal.spread, x.std(axis=0))
     assert cal.reward_rms == np.sqrt(np.mean(r * r))
-    spec = RS.gym_run_spec(cfg, "Pendulum-v1", "a", 1, cal, u_max, box)
     np.testing.assert_array_equal(spec.network.shape, 2.0 / x.std(axis=0))  # M_i = C / spread_i
     assert spec.reward_gain == 3.0 / np.sqrt(np.mean(r * r))
     assert spec.u_max == (2.0,) and spec.env_steps == 100000  # Pendulum's rung
@@ -161,7 +162,7 @@ def test_a_time_limit_is_not_a_terminal_state_for_the_critic(env_id, steps, last
 
 def test_a_run_spends_exactly_its_budget_and_is_evaluated_on_fixed_episodes(tmp_path):
     cfg = cfg_with(evaluation={"episodes": 4, "seed": 50})
-    run = train(GYM, "ae", 2, tmp_path, cfg, env_id="test/LineForever-v0", env_steps=45, progress=None)
+    run = train(make_run_spec(cfg, GYM, "ae", 2, env_id="test/LineForever-v0", env_steps=45), tmp_path, progress=None)
     cols = read_trials_csv(tmp_path / "trials.csv")
     assert cols["steps"].sum() == 45 and cols["steps"].tolist() == [7] * 6 + [3]  # the last episode cut
     assert cols["terminated"].tolist() == [0] * 7
@@ -192,7 +193,7 @@ def test_the_recording_shows_the_units_coming_and_going(tmp_path):
     from rerun.chunk import RrdReader
 
     cfg = cfg_with(agent={"gamma": 0.99}, shape_scale=2.0, recording={"path_every": 20})
-    train(GYM, "ae", 1, tmp_path, cfg, env_id="Pendulum-v1", env_steps=12000, progress=None)
+    train(make_run_spec(cfg, GYM, "ae", 1, env_id="Pendulum-v1", env_steps=12000), tmp_path, progress=None)
     found = Counter()
     for chunk in RrdReader(str(tmp_path / "recording.rrd")).stream():
         found[chunk.entity_path] += chunk.to_record_batch().num_rows
@@ -208,10 +209,10 @@ def test_the_recording_shows_the_units_coming_and_going(tmp_path):
 def test_extending_a_run_whose_last_episode_was_cut_equals_the_longer_run(tmp_path):
     cfg = cfg_with()
     short, longer = tmp_path / "short", tmp_path / "long"
-    train(GYM, "a", 4, short, cfg, env_id="test/Line-v0", env_steps=40, progress=None, record=False)
-    run = train(GYM, "a", 4, short, cfg, env_id="test/Line-v0", env_steps=90, progress=None, record=False)
+    train(make_run_spec(cfg, GYM, "a", 4, env_id="test/Line-v0", env_steps=40), short, progress=None, record=False)
+    run = train(make_run_spec(cfg, GYM, "a", 4, env_id="test/Line-v0", env_steps=90), short, progress=None, record=False)
     assert run["resumed_from_trial"] is not None
-    train(GYM, "a", 4, longer, cfg, env_id="test/Line-v0", env_steps=90, progress=None, record=False)
+    train(make_run_spec(cfg, GYM, "a", 4, env_id="test/Line-v0", env_steps=90), longer, progress=None, record=False)
     assert all((short / f).read_bytes() == (longer / f).read_bytes() for f in SAME)
 
 
@@ -241,14 +242,16 @@ def test_kill_9_then_the_same_command_resumes_to_the_same_files(tmp_path):
 
 def test_the_grid_baseline_places_its_units_and_refuses_a_large_state(tmp_path):
     cfg = cfg_with(calibration={"episodes": 3, "seed": 0})
-    run = train(GYM, "grid", 1, tmp_path, cfg, env_id="test/Line-v0", env_steps=30, progress=None, record=False)
-    cal, u_max, box = gym_calibration(cfg, "test/Line-v0")
+    spec = make_run_spec(cfg, GYM, "grid", 1, env_id="test/Line-v0", env_steps=30)
+    run = train(spec, tmp_path, progress=None, record=False)
+    cal, env = spec.calibration, make_box_env("test/Line-v0")
+    box = (env.observation_space.low, env.observation_space.high)
     grid = RS.gym_grid(cfg["ladder"]["learner"], cal, RS.gym_shape(cfg["ladder"]["learner"], cal), box)
     assert run["summary"]["n_actor"] == run["summary"]["n_critic"] == grid.count
     lo, hi = cal.mean[0] - 3 * cal.spread[0], cal.mean[0] + 3 * cal.spread[0]
     assert grid.axes[0][0] > lo and grid.axes[0][-1] < hi and len(grid.axes[0]) == int(np.ceil((hi - lo) / (2 * np.sqrt(2 * np.log(1 / 0.4)) * cal.spread[0])))
     with pytest.raises(C.ConfigError, match=r"ladder.grid_max_dim = 4 entries: test/Line5-v0's 5-entry state would need [\d,]+ units"):
-        train(GYM, "grid", 1, tmp_path / "five", cfg, env_id="test/Line5-v0", env_steps=30, progress=None)
+        make_run_spec(cfg, GYM, "grid", 1, env_id="test/Line5-v0", env_steps=30)
 
 
 @pytest.mark.parametrize("env_id,message", [

@@ -8,6 +8,7 @@ import pytest
 from gsbfn.core import config as C
 from gsbfn.core import provenance as P
 from gsbfn.pipeline.aggregate import aggregate
+from gsbfn.run.spec import make_run_spec
 from gsbfn.run.train import train
 
 
@@ -30,7 +31,7 @@ def test_run_json_and_the_summary_carry_versions_and_machine(tmp_path):
     cfg = C.resolve({})
     runs = [tmp_path / f"s{seed}" for seed in (1, 2)]
     for seed, out in zip((1, 2), runs):
-        train("maze", "a", seed, out, cfg, trials=2, progress=None, record=False)
+        train(make_run_spec(cfg, "maze", "a", seed, trials=2), out, progress=None, record=False)
     run = json.loads((runs[0] / "run.json").read_text())
     assert run["versions"]["python"] == platform.python_version()
     for name in ("numpy", "numba", "llvmlite", "dartpy", "gymnasium"):

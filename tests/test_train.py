@@ -11,6 +11,7 @@ import yaml
 from conftest import gsbfn_cmd, subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.files import read_trials_csv
+from gsbfn.run.spec import make_run_spec
 from gsbfn.run.train import train
 from gsbfn.run.trial import trial_columns
 
@@ -59,17 +60,41 @@ def test_cli_writes_all_four_files(cli_run):
 
 
 def test_same_seed_same_bytes_and_other_seed_differs(tmp_path, cfg):
-    a = train("maze", "ae", 7, tmp_path / "a", cfg, progress=None, record=False)
-    b = train("maze", "ae", 7, tmp_path / "b", cfg, progress=None, record=False)
-    c = train("maze", "ae", 8, tmp_path / "c", cfg, progress=None, record=False)
+    a = train(make_run_spec(cfg, "maze", "ae", 7), tmp_path / "a", progress=None, record=False)
+    b = train(make_run_spec(cfg, "maze", "ae", 7), tmp_path / "b", progress=None, record=False)
+    c = train(make_run_spec(cfg, "maze", "ae", 8), tmp_path / "c", progress=None, record=False)
     for name in ("trials.csv", "network.npz"):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
         assert (tmp_path / "a" / name).read_bytes() != (tmp_path / "c" / name).read_bytes(), name
     assert a["summary"] == b["summary"]
 
 
+def test_run_json_records_the_whole_resolved_configuration(tmp_path, cfg):
+    """run.json's `config` is the configuration the spec was made from, whole (data/ packs its
+    task's section and the sha256 of the whole: the same as when train took the dictionary)."""
+    run = train(make_run_spec(cfg, "maze", "a", 3, trials=2), tmp_path, progress=None, record=False)
+    written = json.loads((tmp_path / "run.json").read_text())["config"]
+    assert written == cfg == run["config"] and C.canonical(written) == C.canonical(cfg)
+
+
+def test_below_the_spec_no_function_takes_the_configuration():
+    """One typed path: train, the trial loop and the recording take a run spec, never the
+    configuration dictionary (the spec is made from it in run/spec.py, by make_run_spec)."""
+    import ast
+    import inspect
+
+    from gsbfn.run import recording, train as T, trial
+    from gsbfn.run.spec import RunSpec
+
+    for module in (T, trial, recording):
+        tree = ast.parse(inspect.getsource(module))
+        names = {a.arg for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.Lambda)) for a in f.args.args}
+        assert not names & {"cfg", "config", "task_cfg", "learner_cfg"}, module.__name__
+    assert inspect.signature(T.train).parameters["spec"].annotation in (RunSpec, "RunSpec")
+
+
 def test_a_gsbfn_never_eliminates_and_ae_does(tmp_path, cfg):
-    train("maze", "a", 3, tmp_path / "a", cfg, progress=None, record=False)
+    train(make_run_spec(cfg, "maze", "a", 3), tmp_path / "a", progress=None, record=False)
     t = read_trials_csv(tmp_path / "a" / "trials.csv")
     assert t["elim_actor"].sum() == 0 and t["elim_critic"].sum() == 0
     assert t["n_actor"][-1] > 50  # the arena is explored and covered
@@ -111,9 +136,9 @@ def test_recording_is_reproducible(tmp_path, cfg):
     """Row ids in an .rrd embed the time of logging, so the bytes differ; the data must not."""
     import shutil
 
-    train("maze", "a", 2, tmp_path / "a", cfg, progress=None)
-    train("maze", "a", 2, tmp_path / "b", cfg, progress=None)
-    train("maze", "a", 3, tmp_path / "c", cfg, progress=None)
+    train(make_run_spec(cfg, "maze", "a", 2), tmp_path / "a", progress=None)
+    train(make_run_spec(cfg, "maze", "a", 2), tmp_path / "b", progress=None)
+    train(make_run_spec(cfg, "maze", "a", 3), tmp_path / "c", progress=None)
     rerun = shutil.which("rerun", path=subprocess_env()["PATH"])
     same = subprocess.run([rerun, "rrd", "compare", str(tmp_path / "a" / "recording.rrd"),
                            str(tmp_path / "b" / "recording.rrd")], capture_output=True, text=True)

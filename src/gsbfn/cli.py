@@ -470,22 +470,19 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _train(args) -> int:
-    from .run.train import GYM, train
+    from .run.spec import GYM, make_run_spec
+    from .run.train import train
 
     if args.env is not None and args.trials is not None:
         raise UsageError("--trials: a run on --env is measured in env steps: use --env-steps")
     if args.task is not None and args.env_steps is not None:
         raise UsageError("--env-steps: only for --env (a task's runs are measured in trials: use --trials)")
     cfg = C.resolve(C.with_settings({} if args.config is None else C.load_raw(args.config), args.set))
-    if args.env is not None:
-        from .tasks.external import make_box_env
-
-        make_box_env(args.env).close()  # a bad id or space stops here, before any directory is made
-    _writable_dir(args.out)
     task = GYM if args.env is not None else args.task
-    run = train(task, args.method, args.seed, args.out, cfg, trials=args.trials,
-                progress=None if args.quiet else sys.stderr, record=not args.no_record,
-                checkpoint_every=args.checkpoint_every, env_id=args.env, env_steps=args.env_steps)
+    spec = make_run_spec(cfg, task, args.method, args.seed, trials=args.trials, checkpoint_every=args.checkpoint_every,
+                         env_id=args.env, env_steps=args.env_steps)  # (a bad env id stops here)
+    _writable_dir(args.out)  # (after the spec: nothing is made for a run that cannot start)
+    run = train(spec, args.out, progress=None if args.quiet else sys.stderr, record=not args.no_record)
     s = run["summary"]
     what = f"final return={s['eval_return']:.6g}" if task == GYM else f"success={s['success']}"
     print(f"{args.env or args.task}/{args.method}/seed{args.seed}: {what} "

@@ -13,7 +13,8 @@ import tempfile
 from pathlib import Path
 
 from ..core import config as C
-from .train import GYM, train
+from .spec import GYM, make_run_spec
+from .train import train
 
 KINDS = ("maze", "humanoid", "gym")
 # (task or env id, method, seed, trials or env steps): each kind's short runs, default configuration.
@@ -35,9 +36,10 @@ def fingerprint(kind: str) -> dict[str, str]:
         for what, method, seed, n in RUNS[kind]:
             d = Path(tmp) / f"{what}-{method}"
             if kind == "gym":
-                train(GYM, method, seed, d, cfg, env_id=what, env_steps=n, progress=None, record=False)
+                spec = make_run_spec(cfg, GYM, method, seed, env_id=what, env_steps=n)
             else:
-                train(what, method, seed, d, cfg, trials=n, progress=None, record=False)
+                spec = make_run_spec(cfg, what, method, seed, trials=n)
+            train(spec, d, progress=None, record=False)
             h = hashlib.sha256()
             for name in HASHED:
                 h.update(name.encode() + b"\0" + (d / name).read_bytes())

@@ -33,8 +33,8 @@ from ..learner.network import Features
 from ..tasks import HUMANOID_ID, MAZE_ID
 from ..tasks.external import Calibration
 from ..tasks.maze import ContinuousMaze
-from .spec import GYM, gym_run_spec, run_spec
-from .train import gym_calibration, trials_csv_bytes
+from .spec import GYM, make_run_spec
+from .train import trials_csv_bytes
 from .trial import compile_notice, start_learning, trial_columns
 
 KEYWORDS = {
@@ -142,25 +142,20 @@ class GSBFN:
 
     # ------------------------------------------------------------------ making the run
     def _setup(self, env, calibration: Calibration | None = None):
-        """The spec and the run's task and agent (start_learning), in the order `gsbfn train` makes them."""
-        from ..tasks.external import box_env_like, box_task, make_box_env
+        """The spec (make_run_spec, as under `gsbfn train`) and the run's task and agent (start_learning).
+        calibration: a loaded model's, made before (else the env's is made on an env of its own)."""
+        from ..tasks.external import box_env_like, box_task
 
         own = None  # the env the model learns on, when the user gave one
         if self.task == GYM:
             if not isinstance(env, str):
                 own = env if hasattr(env, "u_max") and hasattr(env, "rng_state") else box_task(env, "GSBFN(env)")
-            if calibration is None:
-                make = (lambda _: box_env_like(env)) if own is not None else None
-                calibration, u_max, obs_box = gym_calibration(self.config, self.env_id, make)
-            else:  # a loaded model: the calibration it was made with
-                probe = own if own is not None else make_box_env(self.env_id)
-                u_max, obs_box = tuple(probe.u_max), (probe.observation_space.low, probe.observation_space.high)
-                if own is None:
-                    own = probe
-            self.calibration = calibration
-            self.spec = gym_run_spec(self.config, self.env_id, self.method, self.seed, calibration, u_max, obs_box)
+            make = (lambda _: box_env_like(env)) if own is not None else None
+            self.spec = make_run_spec(self.config, GYM, self.method, self.seed, env_id=self.env_id, make_env=make,
+                                      calibration=calibration)
+            self.calibration = self.spec.calibration
         else:
-            self.spec = run_spec(self.config, self.task, self.method, self.seed)
+            self.spec = make_run_spec(self.config, self.task, self.method, self.seed)
             if not isinstance(env, str):
                 own = env.unwrapped  # (the maze's compiled trial steps the maze itself)
                 mine = own.params

@@ -3,7 +3,9 @@
 else: the network's (Eqs. 9-13), the agent's (Eqs. 1-6, with gamma and lambda per control step),
 the task's env, the exploration noise, the trial counts, the recording and the success criterion.
 A run on any Gymnasium env (`gsbfn train --env ID`) gets its spec from ladder.learner and the
-env's calibration (gym_run_spec: the one rule for a task the paper never saw).
+env's calibration (gym_run_spec: the one rule for a task the paper never saw). make_run_spec is
+the one door from a configuration to a spec: the CLI (and so the Snakemake rules) and the Python
+API build every run's spec through it, and nothing past the spec reads the configuration.
 The Gymnasium entry points (gsbfn/ContinuousMaze-v0, gsbfn/HumanoidStandUp-v0) are here too: they
 build an env from a partial configuration the same way."""
 
@@ -19,7 +21,7 @@ from ..core.errors import ConfigError
 from ..learner.agent import AgentParams
 from ..learner.grid import CoveringGrid, covering_grid
 from ..learner.network import NetworkParams
-from ..tasks.external import Calibration, GymParams
+from ..tasks.external import Calibration, GymParams, calibrate, make_box_env
 from ..tasks.maze import ContinuousMaze, MazeParams
 
 if TYPE_CHECKING:  # the humanoid's env imports DART, which a maze run does without
@@ -67,10 +69,14 @@ class RunSpec:
     success_criterion: str  # a key of SUCCESS_KEYS
     rise_height: float | None  # the humanoid's Fig. 10 stage ii height [m]; None for the maze
     grid: CoveringGrid | None  # method 'grid': the units placed before training
+    # The resolved configuration the spec was made from (canonical JSON): run.json's record of it.
+    # The run reads the typed fields, never this (other tasks' sections are in it too).
+    configuration: str
     env_steps: int | None = None  # gym: the budget of env steps (the last episode is cut there)
     reward_gain: float = 1.0  # the learner sees r(t) x reward_gain (gym: the calibration's scale)
     eval_episodes: int = 1  # after training, noise-free episodes (gym: reset with eval_seed + k)
     eval_seed: int | None = None
+    calibration: Calibration | None = None  # gym: the random-policy rollouts M and reward_gain come from
 
     def finished(self, trials_done: int, steps_done: int) -> bool:
         """The run's budget is spent: its trials, or its env steps."""
@@ -81,6 +87,32 @@ class RunSpec:
     def step_limit(self, steps_done: int) -> int | None:
         """The most steps the next trial may take (None: the env's own limit)."""
         return None if self.env_steps is None else self.env_steps - steps_done
+
+
+def make_run_spec(cfg: dict, task: str, method: str, seed: int, *, trials: int | None = None,
+                  checkpoint_every: int | None = None, env_id: str | None = None, env_steps: int | None = None,
+                  make_env=None, calibration: Calibration | None = None) -> RunSpec:
+    """The spec of one run from a resolved configuration (core.config.resolve, after the door's
+    overrides): a task's (run_spec), or for task "gym" the Gymnasium env env_id's, calibrated by
+    random-policy rollouts (ladder.learner.calibration) on an env of its own (make_env(env_id);
+    default make_box_env), so that the env a run learns on is not used up by them. calibration:
+    one made before (a loaded model's), then the env is only read for its action and observation
+    boxes. trials, checkpoint_every and env_steps override the configuration's."""
+    if task != GYM:
+        if env_id is not None or env_steps is not None:
+            raise ConfigError(f"env_id and env_steps are for task {GYM!r}, not {task!r}")
+        return run_spec(cfg, task, method, seed, trials, checkpoint_every)
+    if trials is not None:
+        raise ConfigError("trials: a run on a Gymnasium env is measured in env steps")
+    cal_cfg = cfg["ladder"]["learner"]["calibration"]
+    env = (make_env or make_box_env)(env_id)
+    try:
+        if calibration is None:
+            calibration = calibrate(env, int(cal_cfg["episodes"]), int(cal_cfg["seed"]))
+        u_max, obs_box = tuple(env.u_max), (env.observation_space.low, env.observation_space.high)
+    finally:
+        env.close()
+    return gym_run_spec(cfg, env_id, method, seed, calibration, u_max, obs_box, env_steps, checkpoint_every)
 
 
 def run_spec(cfg: dict, task: str, method: str, seed: int, trials: int | None = None,
@@ -118,7 +150,7 @@ def run_spec(cfg: dict, task: str, method: str, seed: int, trials: int | None = 
         path_every=int(rec["path_every"]), frame_stride=int(rec.get("frame_stride", 1)),
         success_criterion=tc["success"]["criterion"],
         rise_height=float(tc["env"]["rise_height"]) if task == "humanoid" else None,
-        grid=grid,
+        grid=grid, configuration=C.canonical(cfg),
     )
 
 
@@ -273,9 +305,9 @@ def gym_run_spec(cfg: dict, env_id: str, method: str, seed: int, calibration: Ca
         network=net, agent=agent_params({**lc, "env": {"dt": 1.0}}, u_max),
         noise=NoiseSpec(noise["model"], float(noise["sigma"]), float(noise["correlation"])),
         path_every=int(lc["recording"]["path_every"]), frame_stride=1,
-        success_criterion="greedy_rollout", rise_height=None, grid=grid,
+        success_criterion="greedy_rollout", rise_height=None, grid=grid, configuration=C.canonical(cfg),
         env_steps=int(budget), reward_gain=gym_reward_gain(lc, calibration),
-        eval_episodes=int(ev["episodes"]), eval_seed=int(ev["seed"]),
+        eval_episodes=int(ev["episodes"]), eval_seed=int(ev["seed"]), calibration=calibration,
     )
 
 

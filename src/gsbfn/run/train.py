@@ -4,6 +4,7 @@ an evaluation, and the run's output files."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import sys
@@ -18,7 +19,7 @@ from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pic
 from ..core.provenance import git_revision, machine, package_versions
 from ..core.results import last_tenth
 from ..learner.agent import ActorCritic
-from .spec import GYM, SUCCESS_KEYS, gym_run_spec, run_spec
+from .spec import GYM, SUCCESS_KEYS, RunSpec
 from .trial import compile_notice, grid_placement_events, start_learning, trial_columns
 
 
@@ -63,29 +64,36 @@ class History:
     timeline: list = field(default_factory=list)  # (trial, global step, seconds so far) at progress lines
 
 
-# Keys of a task's section that do not change what is learned: a checkpoint made under other
-# values of these is still resumed (trials and env_steps, so that a finished run can be extended).
-NOT_LEARNING = ("trials", "progress_every", "checkpoint_every", "recording", "env_steps", "evaluation")
+# Fields of the run spec that do not change what is learned: a checkpoint made under other
+# values of these is still resumed (the budget too, so that a finished run can be extended).
+NOT_LEARNING = ("trials", "env_steps", "checkpoint_every", "progress_every", "path_every", "frame_stride",
+                "eval_episodes", "eval_seed")
+KEY_FORMAT = 2  # (1: keyed on the raw configuration section; such a checkpoint is not resumed)
 
 
-def run_section(task: str, cfg: dict) -> dict:
-    """The configuration section a run of this task reads: the task's own, or ladder.learner for a
-    Gymnasium env."""
-    return cfg["ladder"]["learner"] if task == GYM else cfg[task]
+def plain(value):
+    """A spec's value as JSON: dataclasses as their fields, tuples and arrays as lists."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
-def resume_key(task: str, method: str, seed: int, cfg: dict, env_id: str | None = None) -> str:
-    """What identifies a run's checkpoint: the task (and env id), method, seed and the section it reads."""
-    tc = {k: v for k, v in run_section(task, cfg).items() if k not in ("trials", "progress_every")}
-    ident = {"task": task, "method": method, "seed": seed, "cfg": tc}
-    if env_id is not None:
-        ident["env"] = env_id
-    return C.canonical(ident)
+def resume_key(spec: RunSpec) -> str:
+    """What identifies a run's checkpoint: every field of its spec (the env, the calibration and
+    the grid included) but the configuration's record, whose other sections the run does not read."""
+    fields = {f.name: plain(getattr(spec, f.name)) for f in dataclasses.fields(spec) if f.name != "configuration"}
+    return C.canonical({"key_format": KEY_FORMAT, "spec": fields})
 
 
 def _learning_part(key: str) -> dict:
     d = json.loads(key)
-    d["cfg"] = {k: v for k, v in d["cfg"].items() if k not in NOT_LEARNING}
+    d["spec"] = {k: v for k, v in d["spec"].items() if k not in NOT_LEARNING}
     return d
 
 
@@ -116,21 +124,6 @@ def load_checkpoint(out: Path, key: str, spec) -> dict | None:
     return state
 
 
-def gym_calibration(cfg: dict, env_id: str, make_env=None):
-    """The random-policy rollouts of a Gymnasium env (ladder.learner.calibration) on an env of its
-    own (make_env(env_id); default: make_box_env), so that the env a run learns on is not used up
-    by them, and the env's u_max and observation box: what its run spec is made from."""
-    from ..tasks.external import calibrate, make_box_env
-
-    cal_cfg = cfg["ladder"]["learner"]["calibration"]
-    env = (make_env or make_box_env)(env_id)
-    try:
-        cal = calibrate(env, int(cal_cfg["episodes"]), int(cal_cfg["seed"]))
-        return cal, tuple(env.u_max), (env.observation_space.low, env.observation_space.high)
-    finally:
-        env.close()
-
-
 def trials_csv_bytes(task: str, rows: list[dict]) -> bytes:
     """trials.csv: one row per trial (run.trial's rows), floats as their repr (exact)."""
     buf = io.StringIO()
@@ -141,21 +134,15 @@ def trials_csv_bytes(task: str, rows: list[dict]) -> bytes:
     return buf.getvalue().encode()
 
 
-def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int | None = None,
-          progress=sys.stderr, record: bool = True, checkpoint_every: int | None = None,
-          env_id: str | None = None, env_steps: int | None = None) -> dict:
-    """Train one (task, method, seed) run and write trials.csv, network.npz, motions.npz,
+def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) -> dict:
+    """Train the run of `spec` (spec.make_run_spec) and write trials.csv, network.npz, motions.npz,
     recording.rrd and run.json into `out`, all at the end and each atomically (run.json last).
-    Every `checkpoint_every` trials the whole state goes to out/checkpoint.pkl; the same command
+    Every spec.checkpoint_every trials the whole state goes to out/checkpoint.pkl; the same command
     run again after a kill resumes from it and gives the same files as an uninterrupted run.
-    task "gym" trains on the Gymnasium env `env_id` for env_steps env steps (ladder.learner)."""
+    A spec of task "gym" trains on its Gymnasium env for spec.env_steps env steps."""
     t0 = time.perf_counter()
-    calibration = None
-    if task == GYM:
-        calibration, u_max, obs_box = gym_calibration(cfg, env_id)
-        spec = gym_run_spec(cfg, env_id, method, seed, calibration, u_max, obs_box, env_steps, checkpoint_every)
-    else:
-        spec = run_spec(cfg, task, method, seed, trials, checkpoint_every)
+    task, method, seed = spec.task, spec.method, spec.seed
+    env_id = spec.env.env_id if task == GYM else None
     every_ckpt, every_line = spec.checkpoint_every, spec.progress_every
     label = f"{env_id if task == GYM else task}/{method}/seed{seed}"
     out = Path(out)
@@ -167,7 +154,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     tk, agent, rng = run.task, run.agent, run.rng
     env = tk.env
     stride = spec.frame_stride
-    key = resume_key(task, method, seed, cfg, env_id if task == GYM else None)
+    key = resume_key(spec)
     hist, start = History(), 1
     if spec.grid is not None:
         hist.events = grid_placement_events(agent)
@@ -268,7 +255,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     run = {
         "task": task, "method": method, "seed": seed, "trials": spec.trials,
         "summary": summary, "success_criterion": criterion,
-        "config": cfg, "versions": package_versions(), "code_revision": git_revision(),
+        "config": json.loads(spec.configuration), "versions": package_versions(), "code_revision": git_revision(),
         "machine": machine(),  # this sitting's CPU and SIMD levels (the numpy reference's last bits follow them)
         "resumed_from_trial": None if state is None else state["trial"],
         # The whole run's (every sitting's) time; us_per_step divides it by all the run's steps.
@@ -279,7 +266,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         "timeline": [[t, n, None if sec is None else round(sec, 3)] for t, n, sec in hist.timeline],
     }
     if task == GYM:
-        run.update(env=env_id, env_steps=spec.env_steps, calibration=calibration.as_dict(),
+        run.update(env=env_id, env_steps=spec.env_steps, calibration=spec.calibration.as_dict(),
                    shape=list(spec.network.shape), reward_gain=spec.reward_gain, u_max=list(spec.u_max))
     atomic_write_json(out / "run.json", run)
     return run
