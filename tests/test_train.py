@@ -185,3 +185,58 @@ def test_humanoid_recording_has_the_robot(humanoid_run):
     for entity in ("/world/robot/trunk", "/world/robot/l_shank", "/world/scene/chair", "/units/actor",
                    "/units/critic", "/motion/height/trial", "/motion/reward/trial", "/motion/height/greedy", "/counts/actor", "/events"):
         assert found[entity] > 0, (entity, sorted(found))
+
+
+def test_on_a_terminal_gsbfn_train_draws_a_bar_and_in_a_log_prints_lines(tmp_path, cli_run):
+    """On a terminal (a pseudo-terminal here) the progress is one bar redrawn in place, with the
+    progress line's figures beside it; the run's files are those of a run without it."""
+    import os
+    import pty
+
+    _, logged = cli_run
+    assert "trial 12/12" in logged.stderr and "\r" not in logged.stderr  # a log: plain lines
+    primary, secondary = pty.openpty()
+    proc = subprocess.Popen(gsbfn_cmd() + ["train", "--task", "maze", "--method", "ae", "--seed", "4",
+                                           "--out", str(tmp_path / "tty"), "--config", str(cli_run[0].parent / "cfg.yaml"),
+                                           "--trials", str(TRIALS), "--no-record"],
+                            stderr=secondary, stdout=subprocess.DEVNULL, env=subprocess_env())
+    os.close(secondary)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(primary, 4096)
+        except OSError:  # (EIO: the child closed its end)
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(primary)
+    assert proc.wait(timeout=300) == 0
+    text = seen.decode()
+    assert f"\r[maze/ae/seed4] [{'#' * 30}] {TRIALS}/{TRIALS} trials, return (last " in text
+    assert "units actor" in text and f"trial {TRIALS}/{TRIALS}," not in text  # the bar, not the lines
+    assert (tmp_path / "tty" / "trials.csv").read_bytes() == (cli_run[0] / "trials.csv").read_bytes()
+
+
+def test_the_text_bar_of_a_resumed_run_starts_where_it_left_off():
+    import io
+
+    from gsbfn.run.progress import TextBar
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    out = Terminal()
+    bar = TextBar(40, "trial", out, initial=30, desc="[maze/a/seed1]")
+    bar.update(2)
+    bar.set_postfix_str("units actor 7 critic 9")
+    bar.close()
+    last = out.getvalue().split("\r")[-1]
+    assert last == f"[maze/a/seed1] [{'#' * 24}{'.' * 6}] 32/40 trials, units actor 7 critic 9\033[K\n"
+    log = io.StringIO()
+    bar = TextBar(40, "trial", log, initial=30)
+    for _ in range(10):
+        bar.update(1)
+    assert log.getvalue().splitlines() == ["31/40 trials (77 %)", "32/40 trials (80 %)", "36/40 trials (90 %)",
+                                           "40/40 trials (100 %)"]

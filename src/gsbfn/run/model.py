@@ -33,6 +33,7 @@ from ..learner.network import Features
 from ..tasks import HUMANOID_ID, MAZE_ID
 from ..tasks.external import Calibration
 from ..tasks.maze import ContinuousMaze
+from . import progress
 from .spec import GYM, make_run_spec
 from .train import trials_csv_bytes
 from .trial import compile_notice, start_learning, trial_columns
@@ -203,7 +204,7 @@ class GSBFN:
         notice = compile_notice(self.spec)
         if notice is not None:
             print(f"gsbfn: {notice}", file=sys.stderr, flush=True)
-        bar = progress(total_timesteps) if progress_bar else None
+        bar = progress.progress_bar(total_timesteps) if progress_bar else None
         run, end = self._learning, self.num_timesteps + int(total_timesteps)
         every = self.spec.progress_every
         try:
@@ -351,37 +352,3 @@ class GSBFN:
         model._rows = [{c: episodes[c][i].item() for c in trial_columns(model.task)} for i in range(n)]
         return model
 
-
-def progress(total: int):
-    """A progress bar of `total` env steps: tqdm's where it is installed, else a line of text on
-    stderr (rewritten in place on a terminal; every tenth on a log)."""
-    try:
-        from tqdm.auto import tqdm
-
-        return tqdm(total=total, unit="step", file=sys.stderr)
-    except ImportError:
-        return TextBar(total)
-
-
-class TextBar:
-    """The progress bar of env steps without tqdm: `update(n)`, `close()`."""
-
-    def __init__(self, total: int, out=None):
-        self.total, self.n, self.out = total, 0, out or sys.stderr
-        self.tty = bool(getattr(self.out, "isatty", lambda: False)())
-        self._shown = -1
-
-    def update(self, n: int):
-        self.n += n
-        tenth = 10 * self.n // self.total
-        if self.tty:
-            width = 30
-            done = width * self.n // self.total
-            print(f"\r[{'#' * done}{'.' * (width - done)}] {self.n}/{self.total} steps", end="", file=self.out, flush=True)
-        elif tenth != self._shown:
-            self._shown = tenth
-            print(f"{self.n}/{self.total} steps ({100 * self.n // self.total} %)", file=self.out, flush=True)
-
-    def close(self):
-        if self.tty:
-            print(file=self.out, flush=True)

@@ -19,6 +19,7 @@ from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pic
 from ..core.provenance import git_revision, machine, package_versions
 from ..core.results import last_tenth
 from ..learner.agent import ActorCritic
+from .progress import is_terminal, progress_bar
 from .spec import GYM, SUCCESS_KEYS, RunSpec
 from .trial import compile_notice, grid_placement_events, start_learning, trial_columns
 
@@ -181,32 +182,45 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
     notice = compile_notice(spec)
     if notice is not None and progress is not None:
         print(f"[{label}] {notice}", file=progress, flush=True)
-    while not spec.finished(trial, hist.global_step):
-        trial += 1
-        res, row = run.trial(trial, hist.global_step)
-        hist.rows.append(row)
-        hist.events.extend((trial, hist.global_step + t, *ev) for t, *ev in res.events)
-        reason = keep_motion_reason(task, trial, row, hist.seen, spec.path_every)
-        if reason is not None:
-            hist.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
-        hist.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
-        hist.global_step += res.steps
-        done = spec.finished(trial, hist.global_step)
-        if trial % every_line == 0 or done:
-            hist.timeline.append((trial, hist.global_step, elapsed()))
-            if progress is not None:
+    bar = None  # a terminal gets a bar of the trials (of env steps on a Gymnasium env); a log, lines
+    if progress is not None and is_terminal(progress):
+        total, done_before = (spec.trials, trial) if spec.env_steps is None else (spec.env_steps, hist.global_step)
+        bar = progress_bar(total, "trial" if spec.env_steps is None else "step", progress, done_before,
+                           f"[{label}]")
+    try:
+        while not spec.finished(trial, hist.global_step):
+            trial += 1
+            res, row = run.trial(trial, hist.global_step)
+            hist.rows.append(row)
+            hist.events.extend((trial, hist.global_step + t, *ev) for t, *ev in res.events)
+            reason = keep_motion_reason(task, trial, row, hist.seen, spec.path_every)
+            if reason is not None:
+                hist.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
+            hist.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
+            hist.global_step += res.steps
+            done = spec.finished(trial, hist.global_step)
+            if bar is not None:
+                bar.update(1 if spec.env_steps is None else res.steps)
+            if trial % every_line == 0 or done:
+                hist.timeline.append((trial, hist.global_step, elapsed()))
                 recent = hist.rows[-every_line:]
                 rate = sum(r["success"] for r in recent) / len(recent)
                 mean_ret = sum(r["return"] for r in recent) / len(recent)
-                print(f"[{label}] trial {trial}{'' if spec.trials is None else f'/{spec.trials}'}, "
-                      f"{hist.global_step} steps: steps {res.steps}, return (last {len(recent)}) {mean_ret:.4g}, "
-                      f"success rate {rate:.2f}, units actor {agent.actor.n} critic {agent.critic.n}",
-                      file=progress, flush=True)
-        # A trial cut by a budget of env steps is not checkpointed: a larger budget replays it whole.
-        cut = spec.env_steps is not None and done and not (res.terminated or res.steps == env.max_episode_steps)
-        if (trial % every_ckpt == 0 or done) and not cut:
-            hist.wall_s = elapsed()
-            save_checkpoint(out, key, trial, agent, rng, hist, env_rng())
+                recent_text = (f"return (last {len(recent)}) {mean_ret:.4g}, success rate {rate:.2f}, "
+                               f"units actor {agent.actor.n} critic {agent.critic.n}")
+                if bar is not None:
+                    bar.set_postfix_str(recent_text)
+                elif progress is not None:
+                    print(f"[{label}] trial {trial}{'' if spec.trials is None else f'/{spec.trials}'}, "
+                          f"{hist.global_step} steps: steps {res.steps}, {recent_text}", file=progress, flush=True)
+            # A trial cut by a budget of env steps is not checkpointed: a larger budget replays it whole.
+            cut = spec.env_steps is not None and done and not (res.terminated or res.steps == env.max_episode_steps)
+            if (trial % every_ckpt == 0 or done) and not cut:
+                hist.wall_s = elapsed()
+                save_checkpoint(out, key, trial, agent, rng, hist, env_rng())
+    finally:
+        if bar is not None:
+            bar.close()
 
     evaluation = run.evaluate()
     greedy = evaluation[0]
