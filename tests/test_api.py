@@ -4,8 +4,10 @@ the keywords validated by the schema in one line, and what `import gsbfn` loads.
 
 import io
 import json
+import pickle
 import subprocess
 import sys
+from collections import Counter
 
 import gymnasium
 import numpy as np
@@ -159,6 +161,13 @@ def test_the_api_and_the_cli_write_the_same_trials_csv(tmp_path):
             "--set", "ladder.learner.agent.gamma=0.99", "--quiet", "--no-record", "--out", str(tmp_path / "cli")]
     assert cli.main(argv) == 0
     assert (tmp_path / "cli" / "trials.csv").read_bytes() == api.trials_csv()
+    # One typed path: both doors made the same spec (the checkpoint's key is the whole spec's), but
+    # for the budget (the model's is learn's argument; its spec keeps the rung's).
+    from gsbfn.run.train import CHECKPOINT, resume_key
+
+    cli_key = json.loads(pickle.loads((tmp_path / "cli" / CHECKPOINT).read_bytes())["key"])["spec"]
+    api_key = json.loads(resume_key(api.spec))["spec"]
+    assert {k for k in cli_key if cli_key[k] != api_key[k]} == {"env_steps"} and cli_key["env_steps"] == 1000
     maze = GSBFN("gsbfn/ContinuousMaze-v0", method="ae", seed=1, kappa=0.7).learn(2500)
     k = len(maze.episodes["trial"])
     argv = ["train", "--task", "maze", "--method", "ae", "--seed", "1", "--trials", str(k),
@@ -277,3 +286,47 @@ def test_the_api_page_names_every_keyword_and_public_method(root):
     public = [n for n in vars(GSBFN) if not n.startswith("_")]
     missing = [n for n in [*M.KEYWORDS, *public] if f"`{n}" not in page and f"{n}`" not in page and f", `{n}`" not in page]
     assert public and not missing, missing
+
+
+def _recorded(path) -> tuple[Counter, set]:
+    """Rows per entity of a Rerun recording, read back, and its timelines."""
+    from rerun.chunk import RrdReader
+
+    rows, timelines = Counter(), set()
+    for chunk in RrdReader(str(path)).stream():
+        rows[chunk.entity_path] += chunk.to_record_batch().num_rows
+        timelines.update(chunk.timeline_names)
+    return rows, timelines
+
+
+def test_save_recording_writes_the_allocation_history_gsbfn_train_records(tmp_path):
+    model = GSBFN("Pendulum-v1", **PENDULUM).learn(1000)
+    model.save_recording(tmp_path / "pendulum.rrd")
+    assert (tmp_path / "pendulum.rrd").stat().st_size > 0 and not list(tmp_path.glob("*.tmp"))
+    rows, timelines = _recorded(tmp_path / "pendulum.rrd")
+    ep = model.episodes
+    assert rows["/counts/actor"] == rows["/trial/return"] == len(ep["trial"]) == 5
+    changed = int(((ep["alloc_actor"] + ep["elim_actor"]) > 0).sum())
+    assert changed > 0 and rows["/state/actor/units"] == changed  # the live units, once per episode that changed them
+    assert rows["/state/path/trial"] == 2  # the first episode's path and the last's (path_every: 100)
+    assert rows["/events"] >= ep["alloc_actor"].sum() + ep["alloc_critic"].sum()
+    assert {"trial", "step"} <= timelines and "log_time" not in timelines
+    # Writing it changes nothing the model learns next.
+    twin = GSBFN("Pendulum-v1", **PENDULUM).learn(1000)
+    assert model.learn(600).trials_csv() == twin.learn(600).trials_csv()
+
+
+def test_a_loaded_model_s_recording_starts_with_its_units_as_loaded(tmp_path):
+    model = GSBFN("Pendulum-v1", **PENDULUM).learn(1000)
+    model.save(tmp_path / "m.zip")
+    loaded = GSBFN.load(tmp_path / "m.zip").learn(2000)
+    events = loaded._history.events
+    at_load = {(net, uid) for _, _, net, _, uid, _, detail in events if detail == M.LOADED}
+    assert len(at_load) == model.episodes["n_actor"][-1] + model.episodes["n_critic"][-1]
+    # AE-GSBFN eliminates some of the units made before the load: the recording knows them.
+    assert any(kind == "eliminate" and (net, uid) in at_load for _, _, net, kind, uid, _, _ in events)
+    loaded.save_recording(tmp_path / "loaded.rrd")
+    rows, _ = _recorded(tmp_path / "loaded.rrd")
+    assert rows["/counts/actor"] == len(loaded.episodes["trial"]) == 15
+    with pytest.raises(ValueError, match="nothing learned yet"):
+        GSBFN("Pendulum-v1", **PENDULUM).save_recording(tmp_path / "none.rrd")

@@ -47,10 +47,22 @@ def test_the_tutorial_runs_and_its_loaded_model_is_the_saved_one(tmp_path):
     obs = np.array([1.0, 0.0, 0.0])
     assert np.array_equal(model.predict(obs)[0], models["ae"].predict(obs)[0])
     assert model.trials_csv() == models["ae"].trials_csv()
+    # The recording the page opens: written, and read back with AE-GSBFN's units and counts.
+    from collections import Counter
+
+    from rerun.chunk import RrdReader
+
+    rows = Counter()
+    for chunk in RrdReader(str(tmp_path / "pendulum-ae.rrd")).stream():
+        rows[chunk.entity_path] += chunk.to_record_batch().num_rows
+    episodes = len(models["ae"].episodes["trial"])
+    assert rows["/counts/actor"] == rows["/trial/return"] == episodes == 5
+    assert rows["/state/actor/units"] > 0 and rows["/events"] > 0
 
 
 if __name__ == "__main__":
     sys.path.insert(0, str(ROOT / "src"))
     os.environ.setdefault("MPLBACKEND", "Agg")
     run_tutorial(ROOT / "docs")
-    (ROOT / "docs" / "pendulum-ae.zip").unlink()  # (the figure is the page's; the model is not kept)
+    for kept_out in ("pendulum-ae.zip", "pendulum-ae.rrd"):  # (the figure is the page's; these are not kept)
+        (ROOT / "docs" / kept_out).unlink()

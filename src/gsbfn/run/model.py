@@ -35,8 +35,8 @@ from ..tasks.external import Calibration
 from ..tasks.maze import ContinuousMaze
 from . import progress
 from .spec import GYM, make_run_spec
-from .train import trials_csv_bytes
-from .trial import compile_notice, start_learning, trial_columns
+from .train import History, trials_csv_bytes
+from .trial import GRID_PLACED, compile_notice, start_learning, trial_columns, unit_events
 
 KEYWORDS = {
     # the actor-critic (Eqs. 1-6)
@@ -59,6 +59,7 @@ KEYWORDS = {
 env, maze or humanoid for the project's tasks); `lambda_` because lambda is Python's."""
 
 SAVE_FORMAT = 1
+LOADED = "present when the model was loaded"  # (a recording's event for a loaded model's units)
 _PREDICT_STREAM = 1  # the spawn key of predict's own generator (deterministic=False)
 
 
@@ -178,7 +179,10 @@ class GSBFN:
         self._predict_twin = None
         self._predict_f = Features(1)
         self.num_timesteps = 0
-        self._rows: list[dict] = []
+        # What a recording is made of, episode by episode, as gsbfn train keeps it (train.History).
+        self._history = History()
+        if self.spec.grid is not None:
+            self._history.events = unit_events(self._learning.agent, 1, 0, GRID_PLACED)
 
     @property
     def env(self):
@@ -209,14 +213,14 @@ class GSBFN:
         every = self.spec.progress_every
         try:
             while self.num_timesteps < end:
-                trial = len(self._rows) + 1
+                trial = len(self._history.rows) + 1
                 res, row = run.trial(trial, self.num_timesteps, cut=False)
-                self._rows.append(row)
+                self._history.add(trial, res, row, self.spec)
                 self.num_timesteps += res.steps
                 if bar is not None:
                     bar.update(min(res.steps, end - (self.num_timesteps - res.steps)))
                 if self.verbose and trial % every == 0:
-                    recent = self._rows[-every:]
+                    recent = self._history.rows[-every:]
                     print(f"[{self.env_id or self.task}/{self.method}/seed{self.seed}] episode {trial}, "
                           f"{self.num_timesteps} steps: return (last {len(recent)}) "
                           f"{sum(r['return'] for r in recent) / len(recent):.4g}, units actor {row['n_actor']} "
@@ -280,11 +284,26 @@ class GSBFN:
         """Every episode learned so far, one entry per column of trials.csv (trial, steps, return,
         n_actor, n_critic: the unit counts after it, alloc_*/elim_*, ...), as read-only arrays."""
         cols = trial_columns(self.task)
-        return {c: _read_only(np.array([r[c] for r in self._rows])) for c in cols}
+        return {c: _read_only(np.array([r[c] for r in self._history.rows])) for c in cols}
 
     def trials_csv(self) -> bytes:
         """The episodes as `gsbfn train` writes them to trials.csv."""
-        return trials_csv_bytes(self.task, self._rows)
+        return trials_csv_bytes(self.task, self._history.rows)
+
+    def save_recording(self, path) -> None:
+        """A Rerun recording of the episodes learned so far (`rerun FILE` replays it), as
+        `gsbfn train` records a run (run/recording.py): every allocation and elimination with the
+        live units' centres, the unit counts, returns and lengths per episode, and the paths of the
+        episodes gsbfn train keeps (the first, every path_every-th, the first success, the last).
+        Without gsbfn train's noise-free rollout after training, which would draw from the env the
+        model learns on. A loaded model's recording starts at the load: the episodes before it as
+        counts, returns and lengths, its units as they were loaded."""
+        from .recording import write_recording  # Rerun: imported when a recording is written
+
+        if not self._history.rows:
+            raise ValueError("save_recording: nothing learned yet (call learn first)")
+        write_recording(self.task, self.method, self.seed, self.env, self._history.rows, self._history.events,
+                        self._history.kept_motions(), None, self.spec.frame_stride, Path(path))
 
     # ------------------------------------------------------------------ save and load
     def save(self, path) -> None:
@@ -305,7 +324,7 @@ class GSBFN:
         parts = {"model.json": json.dumps(meta, sort_keys=True, indent=1).encode(),
                  "generators.json": json.dumps(generators, sort_keys=True).encode(),
                  "networks.npz": npz_bytes(run.agent.state_dict()),
-                 "episodes.npz": npz_bytes({c: np.array([r[c] for r in self._rows]) for c in cols})}
+                 "episodes.npz": npz_bytes({c: np.array([r[c] for r in self._history.rows]) for c in cols})}
         buf = io.BytesIO()
         with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
             for name, data in parts.items():  # fixed dates: the same model, the same bytes
@@ -349,6 +368,9 @@ class GSBFN:
             run.task.env.set_rng_state(generators["env"])
         model.num_timesteps = int(meta["num_timesteps"])
         n = len(episodes["trial"]) if "trial" in episodes else 0
-        model._rows = [{c: episodes[c][i].item() for c in trial_columns(model.task)} for i in range(n)]
+        hist = model._history
+        hist.rows = [{c: episodes[c][i].item() for c in trial_columns(model.task)} for i in range(n)]
+        hist.global_step = model.num_timesteps
+        hist.events = unit_events(run.agent, n + 1, model.num_timesteps, LOADED)
         return model
 

@@ -274,8 +274,9 @@ class GymRecorder(Recorder):
 def write_recording(task: str, method: str, seed: int, env, rows, events, motions, greedy, stride: int, path: Path):
     """The whole recording of a finished run from its history (train.History): the trial rows,
     the events (trial, global step, network, kind, unit id, centre, detail), the kept motions
-    (trial -> (reason, every stride-th pose, rewards)) and the greedy rollout. Written at the
-    end, so that a resumed run records exactly what an uninterrupted one does."""
+    (trial -> (reason, every stride-th pose, rewards)) and the greedy rollout (None: there is none,
+    as for the Python API's model, whose evaluation would draw from the env it learns on). Written
+    at the end, so that a resumed run records exactly what an uninterrupted one does."""
     rec = {"maze": MazeRecorder, "humanoid": HumanoidRecorder, "gym": GymRecorder}[task](task, method, seed, env, path)
     rec.dim = env.observation_space.shape[0]
     live = {"actor": {}, "critic": {}}
@@ -301,5 +302,7 @@ def write_recording(task: str, method: str, seed: int, env, rows, events, motion
             reason, frames, rewards = motion
             rec.trial(row, step0, motion=frames, reason=reason, stride=stride, rewards=rewards)
         step0 += row["steps"]
-    rec.evaluation(greedy.path[::stride], greedy.success, greedy.steps, step0, stride=stride, rewards=greedy.rewards)
+    if greedy is not None:
+        rec.evaluation(greedy.path[::stride], greedy.success, greedy.steps, step0, stride=stride,
+                       rewards=greedy.rewards)
     rec.close()

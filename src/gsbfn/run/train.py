@@ -21,7 +21,7 @@ from ..core.results import last_tenth
 from ..learner.agent import ActorCritic
 from .progress import is_terminal, progress_bar
 from .spec import GYM, SUCCESS_KEYS, RunSpec
-from .trial import compile_notice, grid_placement_events, start_learning, trial_columns
+from .trial import GRID_PLACED, compile_notice, start_learning, trial_columns, unit_events
 
 
 def keep_motion_reason(task: str, trial: int, row: dict, seen: set, every: int) -> str | None:
@@ -63,6 +63,26 @@ class History:
     # a checkpoint from before this was kept, so earlier sittings' time is unknown).
     wall_s: float | None = 0.0
     timeline: list = field(default_factory=list)  # (trial, global step, seconds so far) at progress lines
+
+    def add(self, trial: int, res, row: dict, spec: RunSpec):
+        """A finished trial (run.trial's result and row): its row, its events at their global
+        steps, its motion if it is kept (keep_motion_reason), and the latest trial's motion."""
+        stride = spec.frame_stride
+        self.rows.append(row)
+        self.events.extend((trial, self.global_step + t, *ev) for t, *ev in res.events)
+        reason = keep_motion_reason(spec.task, trial, row, self.seen, spec.path_every)
+        if reason is not None:
+            self.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
+        self.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
+        self.global_step += res.steps
+
+    def kept_motions(self) -> dict:
+        """The kept motions with the last trial's added (a copy: the checkpoint's history stays as it was)."""
+        motions = dict(self.motions)
+        if self.latest is not None:
+            last, path, rewards = self.latest
+            motions[last] = (motions[last][0] + ", last" if last in motions else "last", path, rewards)
+        return motions
 
 
 # Fields of the run spec that do not change what is learned: a checkpoint made under other
@@ -158,7 +178,7 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
     key = resume_key(spec)
     hist, start = History(), 1
     if spec.grid is not None:
-        hist.events = grid_placement_events(agent)
+        hist.events = unit_events(agent, 1, 0, GRID_PLACED)
     state = load_checkpoint(out, key, spec)
     if state is not None:
         agent.load_state_dict(state["agent"])
@@ -191,13 +211,7 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
         while not spec.finished(trial, hist.global_step):
             trial += 1
             res, row = run.trial(trial, hist.global_step)
-            hist.rows.append(row)
-            hist.events.extend((trial, hist.global_step + t, *ev) for t, *ev in res.events)
-            reason = keep_motion_reason(task, trial, row, hist.seen, spec.path_every)
-            if reason is not None:
-                hist.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
-            hist.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
-            hist.global_step += res.steps
+            hist.add(trial, res, row, spec)
             done = spec.finished(trial, hist.global_step)
             if bar is not None:
                 bar.update(1 if spec.env_steps is None else res.steps)
@@ -224,10 +238,7 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
 
     evaluation = run.evaluate()
     greedy = evaluation[0]
-    # The last trial's motion is kept too (a copy: the checkpoint's history stays as it was).
-    motions = dict(hist.motions)
-    last, path, rewards = hist.latest
-    motions[last] = (motions[last][0] + ", last" if last in motions else "last", path, rewards)
+    motions = hist.kept_motions()  # (the last trial's too)
     rows = hist.rows
     tenth = last_tenth(rows)
     summary = {

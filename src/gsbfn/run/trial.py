@@ -115,10 +115,11 @@ def make_agent(spec: RunSpec, dim: int) -> ActorCritic:
 GRID_PLACED = "grid baseline: placed before training"
 
 
-def grid_placement_events(agent: ActorCritic) -> list[tuple]:
-    """The grid baseline's units as allocation events at the start of trial 1 (global step 0), so
-    that the run's recording shows them: (trial, global step, network, kind, unit id, centre, detail)."""
-    return [(1, 0, net.name, "allocate", int(net.ids[i]), net.c[i].copy(), GRID_PLACED)
+def unit_events(agent: ActorCritic, trial: int, step: int, detail: str) -> list[tuple]:
+    """Both networks' units as they are, as allocation events at (trial, global step), so that a
+    recording shows units it did not see allocated (the grid baseline's, placed before trial 1;
+    a loaded model's): (trial, global step, network, kind, unit id, centre, detail)."""
+    return [(trial, step, net.name, "allocate", int(net.ids[i]), net.c[i].copy(), detail)
             for net in (agent.actor, agent.critic) for i in range(net.n)]
 
 
