@@ -330,3 +330,22 @@ def test_a_loaded_model_s_recording_starts_with_its_units_as_loaded(tmp_path):
     assert rows["/counts/actor"] == len(loaded.episodes["trial"]) == 15
     with pytest.raises(ValueError, match="nothing learned yet"):
         GSBFN("Pendulum-v1", **PENDULUM).save_recording(tmp_path / "none.rrd")
+
+
+def test_the_api_page_is_written_from_the_docstrings(root):
+    """docs/api.md is what `gsbfn api-page` writes from run/model.py's docstrings (run it after
+    changing one), and the docstrings' fields became its lists."""
+    from gsbfn.pipeline.api_page import api_page, markdown
+
+    assert (root / "docs" / "api.md").read_text() == api_page()
+    doc = """Say it.
+
+    :param env: an env
+        or an id.
+    :return: the model.
+
+        code ``as is``
+
+    See docs/tutorial.md and ``x``."""
+    assert markdown(doc) == ("Say it.\n\n- `env`: an env or an id.\n- returns: the model.\n\n```python\n"
+                             "code ``as is``\n```\n\nSee [tutorial.md](tutorial.md) and `x`.")

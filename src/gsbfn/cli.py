@@ -6,6 +6,7 @@
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
   gsbfn readme [--readme FILE] [--report FILE]
+  gsbfn api-page [--out FILE]
   gsbfn costs --target NAME DIR... [--target ...] --out FILE
   gsbfn positive-control train --reading NAME --seed N --out DIR [--learner ppo|sac|ars|cma] [--config FILE] [--env-steps N]
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--learner ppo|sac|ars] [--config FILE]
@@ -139,6 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
     rm = sub.add_parser("readme", help="copy the report's bottom line and headline into the README's marked blocks")
     rm.add_argument("--readme", type=Path, default=Path("README.md"))
     rm.add_argument("--report", type=Path, default=Path("paper_report/README.md"))
+    page = sub.add_parser("api-page", help="write docs/api.md from the Python API's docstrings (run/model.py)")
+    page.add_argument("--out", type=Path, default=Path("docs/api.md"))
     co = sub.add_parser("costs", help="write paper_report/costs.md: what each target's committed runs cost")
     co.add_argument("--target", nargs="+", action="append", required=True, metavar="NAME_THEN_GROUPS",
                     help="a target's name, then the data/ folders of its runs (repeatable)")
@@ -522,6 +525,11 @@ def _dispatch(args) -> int:
         from .pipeline.readme import write_readme
 
         print(f"{args.readme}: {'rewritten' if write_readme(args.readme, args.report) else 'already up to date'}")
+        return 0
+    if args.command == "api-page":
+        from .pipeline.api_page import write_api_page
+
+        print(f"{args.out}: {'rewritten' if write_api_page(args.out) else 'already up to date'}")
         return 0
     if args.command == "costs":
         from .pipeline.costs import write_costs

@@ -1,5 +1,8 @@
-"""GSBFN as a library: A-GSBFN, AE-GSBFN and the fixed grid as one model object in the
-conventions of Stable-Baselines3, on the run spec, the learner and the trial loop of every run.
+"""One model object for A-GSBFN, AE-GSBFN and the fixed grid, in Stable-Baselines3's conventions,
+on the same run spec, compiled learner and trial loop as `gsbfn train` (run/spec.py's
+make_run_spec, run/trial.py's start_learning and Learning.trial). A walk-through:
+docs/tutorial.md. `import gsbfn` loads neither numba nor DART; this module is imported
+when `gsbfn.GSBFN` is first used.
 
     from gsbfn import GSBFN
     model = GSBFN("Pendulum-v1", method="ae", seed=1, gamma=0.99)
@@ -8,10 +11,9 @@ conventions of Stable-Baselines3, on the run spec, the learner and the trial loo
     model.save("pendulum-ae.zip"); model = GSBFN.load("pendulum-ae.zip")
 
 The keywords are keys of the configuration (KEYWORDS: each a key of the run's section of
-config.yaml, validated by the same schema as the file); the spec, the agent and each episode are
-run/spec.py's, run/trial.py's start_learning and Learning.trial, as under `gsbfn train`. A model
-learns whole episodes: `learn` stops at the first episode end at or past its budget, so that a
-model is always at an episode boundary when `learn` returns, which is where `save` is exact.
+config.yaml, validated by the same schema as the file). A model learns whole episodes: `learn`
+stops at the first episode end at or past its budget, so that a model is always at an episode
+boundary when `learn` returns, which is where `save` is exact.
 """
 
 from __future__ import annotations
@@ -116,16 +118,31 @@ def _read_only(a: np.ndarray) -> np.ndarray:
 class GSBFN:
     """A- or AE-GSBFN (or the fixed grid) on one environment: learn, predict, save, load.
 
-    :param env: an environment instance or a Gymnasium id: any env with a flat Box observation
-        and a Box action and a time limit (M of Eq. 9 and the reward's scale are then set by
-        ladder.learner's rule from random-policy rollouts on an env of their own), or the
-        project's ``gsbfn/ContinuousMaze-v0`` and ``gsbfn/HumanoidStandUp-v0`` (their sections of
-        config.yaml; the maze keeps its whole-trial compiled loop).
+    :param env: a Gymnasium id or an env instance. Any env with a flat Box observation, a bounded
+        Box action and a time limit: the run reads ``ladder.learner`` of the configuration, and M
+        of Eq. (9) and the reward's scale come from random-policy rollouts
+        (``ladder.learner.calibration``) on a second env made like it (from its spec, else a copy),
+        never on the instance given. ``gsbfn/ContinuousMaze-v0`` and ``gsbfn/HumanoidStandUp-v0``
+        read the ``maze`` and ``humanoid`` sections instead (the maze keeps its whole-trial
+        compiled loop); an instance of either must have the configuration's parameters (change
+        them through ``config=``).
     :param method: ``"a"`` (A-GSBFN), ``"ae"`` (AE-GSBFN) or ``"grid"`` (the fixed grid).
     :param seed: the run's seed: the exploration noise's generator and the env's first reset.
-    :param config: a partial configuration of the shape of config.yaml, or its YAML file.
-    :param verbose: 1: a progress line every ``progress_every`` episodes (on stderr).
-    :param params: keys of the run's section by their keyword (KEYWORDS), e.g. ``gamma=0.99``.
+    :param config: a partial configuration of the shape of config.yaml (a dict), or a YAML file.
+    :param verbose: 1: a progress line every ``progress_every`` episodes, on stderr.
+    :param params: keys of the run's section by their keyword (the table below), e.g.
+        ``gamma=0.99``, validated by config.schema.yaml with the rest; ``shape`` for the maze and
+        the humanoid only, ``shape_scale``, ``reward_rms``, ``calibration_episodes``,
+        ``calibration_seed`` and ``grid_width`` for a Gymnasium env only.
+
+    A bad value is refused before anything is made, in one line naming the keyword, its key and
+    what is allowed:
+
+        ConfigError: GSBFN(gamma=nan): invalid configuration: ladder.learner.agent.gamma: nan is not allowed; allowed: a finite number in [0, 1]
+
+    `gsbfn train` takes the same keys as ``--set KEY=VALUE`` (dotted from the top of
+    config.yaml, repeatable, typed by the schema), e.g. ``--set maze.agent.gamma=0.95``.
+    ``num_timesteps`` counts the env steps learned so far.
     """
 
     def __init__(self, env, method: str = "ae", seed: int = 0, config: dict | str | Path | None = None,
@@ -190,17 +207,23 @@ class GSBFN:
         return self._learning.task.env
 
     def get_env(self):
+        """The environment the model learns on (``env``; SB3's name)."""
         return self.env
 
     # ------------------------------------------------------------------ learning
     def learn(self, total_timesteps: int, callback: Callable | list | None = None, progress_bar: bool = False):
         """Learn whole episodes until at least total_timesteps more env steps are done.
 
-        :param total_timesteps: env steps to learn for (the last episode is finished, not cut).
+        :param total_timesteps: env steps to learn for (the last episode is finished, not cut: a
+            model is always at an episode boundary between calls).
         :param callback: a function ``callback(model, episode)`` (or a list of them) called after
             every episode with that episode's row (the columns of trials.csv); returning False stops.
-        :param progress_bar: a progress bar of env steps on stderr (tqdm's, where it is installed).
+        :param progress_bar: a progress bar of env steps on stderr (tqdm's where it is installed,
+            else a line of text; the bar `gsbfn train` draws on a terminal).
         :return: the model.
+
+        Before the first trial of a checkout whose compiled learner is not in numba's cache, a
+        line on stderr says that it is being compiled.
         """
         if isinstance(total_timesteps, bool) or not isinstance(total_timesteps, (int, np.integer)) or total_timesteps < 1:
             raise ConfigError(f"learn(total_timesteps={total_timesteps!r}): allowed: an integer >= 1")
@@ -237,7 +260,9 @@ class GSBFN:
         """The action of Eq. (1) at one observation (or a batch, one per row), in the env's own
         action box: u_j = u_j^max g(sum_i omega_ij b_i(s)) (+ n_j, N(0, noise_sigma^2) from a
         generator of predict's own, when not deterministic). Works on buffers of its own, never
-        those learning reads, and returns a new array: ``(action, None)``, as SB3's models do."""
+        those learning reads, and returns a new array: ``(action, None)``, as SB3's models do, so
+        that SB3's ``evaluate_policy(model, env)`` runs on it unchanged and does not change what
+        the model learns next."""
         obs = np.asarray(observation, dtype=np.float64)
         batch = obs.reshape(-1, obs.shape[-1])
         agent = self._learning.agent
@@ -287,7 +312,8 @@ class GSBFN:
         return {c: _read_only(np.array([r[c] for r in self._history.rows])) for c in cols}
 
     def trials_csv(self) -> bytes:
-        """The episodes as `gsbfn train` writes them to trials.csv."""
+        """The episodes as `gsbfn train` writes them to trials.csv (the same bytes for the same
+        configuration, seed and episodes: tests/test_api.py)."""
         return trials_csv_bytes(self.task, self._history.rows)
 
     def save_recording(self, path) -> None:
@@ -307,10 +333,12 @@ class GSBFN:
 
     # ------------------------------------------------------------------ save and load
     def save(self, path) -> None:
-        """One zip: the configuration, method, seed and env id (and a Gymnasium env's calibration)
-        the spec is made from, the networks with their traces and ages, the generators' states
-        (the noise's, the env's start states', predict's) and the episodes' rows. Exact: learning
-        after a load continues as it would have without the save."""
+        """One zip (a path or a file object): ``model.json`` (the configuration, method, seed, env
+        id and a Gymnasium env's calibration: what the spec is rebuilt from), ``networks.npz``
+        (centres, weights, traces, ages, ids), ``generators.json`` (the noise's, the env's start
+        states' and predict's generator states) and ``episodes.npz``. Nothing is pickled, and the
+        env is not saved. Exact: learning after a load gives the same bytes as learning without
+        the break (tests/test_api.py)."""
         run = self._learning
         env = run.task.env
         meta = {"format": SAVE_FORMAT, "task": self.task, "method": self.method, "seed": self.seed,
@@ -337,7 +365,8 @@ class GSBFN:
 
     @classmethod
     def load(cls, path, env=None, verbose: int = 0) -> "GSBFN":
-        """A saved model, on `env` (an instance of the same spaces) or on a new env of its id."""
+        """A saved model (a class method), on `env` (an instance of the same spaces) or on a new
+        env of its id; an env whose spaces are not the saved ones is refused in one line."""
         with zipfile.ZipFile(path) as z:
             meta = json.loads(z.read("model.json"))
             generators = json.loads(z.read("generators.json"))
