@@ -6,6 +6,7 @@
   gsbfn figure NAME --config FILE [--summary FILE --curves FILE] --out FILE
   gsbfn report --config FILE --summary FILE... --figures-dir DIR --out FILE [--baseline FILE] [--variant NAME FILE]...
   gsbfn readme [--readme FILE] [--report FILE]
+  gsbfn api-page [--out FILE]
   gsbfn costs --target NAME DIR... [--target ...] --out FILE
   gsbfn positive-control train --reading NAME --seed N --out DIR [--learner ppo|sac|ars|cma] [--config FILE] [--env-steps N]
   gsbfn positive-control snapshot --reading NAME --seed N --run DIR --out DIR [--learner ppo|sac|ars] [--config FILE]
@@ -139,6 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
     rm = sub.add_parser("readme", help="copy the report's bottom line and headline into the README's marked blocks")
     rm.add_argument("--readme", type=Path, default=Path("README.md"))
     rm.add_argument("--report", type=Path, default=Path("paper_report/README.md"))
+    page = sub.add_parser("api-page", help="write docs/api.md from the Python API's docstrings (run/model.py)")
+    page.add_argument("--out", type=Path, default=Path("docs/api.md"))
     co = sub.add_parser("costs", help="write paper_report/costs.md: what each target's committed runs cost")
     co.add_argument("--target", nargs="+", action="append", required=True, metavar="NAME_THEN_GROUPS",
                     help="a target's name, then the data/ folders of its runs (repeatable)")
@@ -470,22 +473,19 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _train(args) -> int:
-    from .run.train import GYM, train
+    from .run.spec import GYM, make_run_spec
+    from .run.train import train
 
     if args.env is not None and args.trials is not None:
         raise UsageError("--trials: a run on --env is measured in env steps: use --env-steps")
     if args.task is not None and args.env_steps is not None:
         raise UsageError("--env-steps: only for --env (a task's runs are measured in trials: use --trials)")
     cfg = C.resolve(C.with_settings({} if args.config is None else C.load_raw(args.config), args.set))
-    if args.env is not None:
-        from .tasks.external import make_box_env
-
-        make_box_env(args.env).close()  # a bad id or space stops here, before any directory is made
-    _writable_dir(args.out)
     task = GYM if args.env is not None else args.task
-    run = train(task, args.method, args.seed, args.out, cfg, trials=args.trials,
-                progress=None if args.quiet else sys.stderr, record=not args.no_record,
-                checkpoint_every=args.checkpoint_every, env_id=args.env, env_steps=args.env_steps)
+    spec = make_run_spec(cfg, task, args.method, args.seed, trials=args.trials, checkpoint_every=args.checkpoint_every,
+                         env_id=args.env, env_steps=args.env_steps)  # (a bad env id stops here)
+    _writable_dir(args.out)  # (after the spec: nothing is made for a run that cannot start)
+    run = train(spec, args.out, progress=None if args.quiet else sys.stderr, record=not args.no_record)
     s = run["summary"]
     what = f"final return={s['eval_return']:.6g}" if task == GYM else f"success={s['success']}"
     print(f"{args.env or args.task}/{args.method}/seed{args.seed}: {what} "
@@ -525,6 +525,11 @@ def _dispatch(args) -> int:
         from .pipeline.readme import write_readme
 
         print(f"{args.readme}: {'rewritten' if write_readme(args.readme, args.report) else 'already up to date'}")
+        return 0
+    if args.command == "api-page":
+        from .pipeline.api_page import write_api_page
+
+        print(f"{args.out}: {'rewritten' if write_api_page(args.out) else 'already up to date'}")
         return 0
     if args.command == "costs":
         from .pipeline.costs import write_costs

@@ -1,5 +1,8 @@
-"""GSBFN as a library: A-GSBFN, AE-GSBFN and the fixed grid as one model object in the
-conventions of Stable-Baselines3, on the run spec, the learner and the trial loop of every run.
+"""One model object for A-GSBFN, AE-GSBFN and the fixed grid, in Stable-Baselines3's conventions,
+on the same run spec, compiled learner and trial loop as `gsbfn train` (run/spec.py's
+make_run_spec, run/trial.py's start_learning and Learning.trial). A walk-through:
+docs/tutorial.md. `import gsbfn` loads neither numba nor DART; this module is imported
+when `gsbfn.GSBFN` is first used.
 
     from gsbfn import GSBFN
     model = GSBFN("Pendulum-v1", method="ae", seed=1, gamma=0.99)
@@ -8,10 +11,9 @@ conventions of Stable-Baselines3, on the run spec, the learner and the trial loo
     model.save("pendulum-ae.zip"); model = GSBFN.load("pendulum-ae.zip")
 
 The keywords are keys of the configuration (KEYWORDS: each a key of the run's section of
-config.yaml, validated by the same schema as the file); the spec, the agent and each episode are
-run/spec.py's, run/trial.py's start_learning and Learning.trial, as under `gsbfn train`. A model
-learns whole episodes: `learn` stops at the first episode end at or past its budget, so that a
-model is always at an episode boundary when `learn` returns, which is where `save` is exact.
+config.yaml, validated by the same schema as the file). A model learns whole episodes: `learn`
+stops at the first episode end at or past its budget, so that a model is always at an episode
+boundary when `learn` returns, which is where `save` is exact.
 """
 
 from __future__ import annotations
@@ -33,9 +35,10 @@ from ..learner.network import Features
 from ..tasks import HUMANOID_ID, MAZE_ID
 from ..tasks.external import Calibration
 from ..tasks.maze import ContinuousMaze
-from .spec import GYM, gym_run_spec, run_spec
-from .train import gym_calibration, trials_csv_bytes
-from .trial import compile_notice, start_learning, trial_columns
+from . import progress
+from .spec import GYM, make_run_spec
+from .train import History, trials_csv_bytes
+from .trial import GRID_PLACED, compile_notice, start_learning, trial_columns, unit_events
 
 KEYWORDS = {
     # the actor-critic (Eqs. 1-6)
@@ -59,6 +62,7 @@ KEYWORDS = {
 env, maze or humanoid for the project's tasks); `lambda_` because lambda is Python's."""
 
 SAVE_FORMAT = 1
+LOADED = "present when the model was loaded"  # (a recording's event for a loaded model's units)
 _PREDICT_STREAM = 1  # the spawn key of predict's own generator (deterministic=False)
 
 
@@ -115,16 +119,31 @@ def _read_only(a: np.ndarray) -> np.ndarray:
 class GSBFN:
     """A- or AE-GSBFN (or the fixed grid) on one environment: learn, predict, save, load.
 
-    :param env: an environment instance or a Gymnasium id: any env with a flat Box observation
-        and a Box action and a time limit (M of Eq. 9 and the reward's scale are then set by
-        ladder.learner's rule from random-policy rollouts on an env of their own), or the
-        project's ``gsbfn/ContinuousMaze-v0`` and ``gsbfn/HumanoidStandUp-v0`` (their sections of
-        config.yaml; the maze keeps its whole-trial compiled loop).
+    :param env: a Gymnasium id or an env instance. Any env with a flat Box observation, a bounded
+        Box action and a time limit: the run reads ``ladder.learner`` of the configuration, and M
+        of Eq. (9) and the reward's scale come from random-policy rollouts
+        (``ladder.learner.calibration``) on a second env made like it (from its spec, else a copy),
+        never on the instance given. ``gsbfn/ContinuousMaze-v0`` and ``gsbfn/HumanoidStandUp-v0``
+        read the ``maze`` and ``humanoid`` sections instead (the maze keeps its whole-trial
+        compiled loop); an instance of either must have the configuration's parameters (change
+        them through ``config=``).
     :param method: ``"a"`` (A-GSBFN), ``"ae"`` (AE-GSBFN) or ``"grid"`` (the fixed grid).
     :param seed: the run's seed: the exploration noise's generator and the env's first reset.
-    :param config: a partial configuration of the shape of config.yaml, or its YAML file.
-    :param verbose: 1: a progress line every ``progress_every`` episodes (on stderr).
-    :param params: keys of the run's section by their keyword (KEYWORDS), e.g. ``gamma=0.99``.
+    :param config: a partial configuration of the shape of config.yaml (a dict), or a YAML file.
+    :param verbose: 1: a progress line every ``progress_every`` episodes, on stderr.
+    :param params: keys of the run's section by their keyword (the table below), e.g.
+        ``gamma=0.99``, validated by config.schema.yaml with the rest; ``shape`` for the maze and
+        the humanoid only, ``shape_scale``, ``reward_rms``, ``calibration_episodes``,
+        ``calibration_seed`` and ``grid_width`` for a Gymnasium env only.
+
+    A bad value is refused before anything is made, in one line naming the keyword, its key and
+    what is allowed:
+
+        ConfigError: GSBFN(gamma=nan): invalid configuration: ladder.learner.agent.gamma: nan is not allowed; allowed: a finite number in [0, 1]
+
+    `gsbfn train` takes the same keys as ``--set KEY=VALUE`` (dotted from the top of
+    config.yaml, repeatable, typed by the schema), e.g. ``--set maze.agent.gamma=0.95``.
+    ``num_timesteps`` counts the env steps learned so far.
     """
 
     def __init__(self, env, method: str = "ae", seed: int = 0, config: dict | str | Path | None = None,
@@ -143,25 +162,20 @@ class GSBFN:
 
     # ------------------------------------------------------------------ making the run
     def _setup(self, env, calibration: Calibration | None = None):
-        """The spec and the run's task and agent (start_learning), in the order `gsbfn train` makes them."""
-        from ..tasks.external import box_env_like, box_task, make_box_env
+        """The spec (make_run_spec, as under `gsbfn train`) and the run's task and agent (start_learning).
+        calibration: a loaded model's, made before (else the env's is made on an env of its own)."""
+        from ..tasks.external import box_env_like, box_task
 
         own = None  # the env the model learns on, when the user gave one
         if self.task == GYM:
             if not isinstance(env, str):
                 own = env if hasattr(env, "u_max") and hasattr(env, "rng_state") else box_task(env, "GSBFN(env)")
-            if calibration is None:
-                make = (lambda _: box_env_like(env)) if own is not None else None
-                calibration, u_max, obs_box = gym_calibration(self.config, self.env_id, make)
-            else:  # a loaded model: the calibration it was made with
-                probe = own if own is not None else make_box_env(self.env_id)
-                u_max, obs_box = tuple(probe.u_max), (probe.observation_space.low, probe.observation_space.high)
-                if own is None:
-                    own = probe
-            self.calibration = calibration
-            self.spec = gym_run_spec(self.config, self.env_id, self.method, self.seed, calibration, u_max, obs_box)
+            make = (lambda _: box_env_like(env)) if own is not None else None
+            self.spec = make_run_spec(self.config, GYM, self.method, self.seed, env_id=self.env_id, make_env=make,
+                                      calibration=calibration)
+            self.calibration = self.spec.calibration
         else:
-            self.spec = run_spec(self.config, self.task, self.method, self.seed)
+            self.spec = make_run_spec(self.config, self.task, self.method, self.seed)
             if not isinstance(env, str):
                 own = env.unwrapped  # (the maze's compiled trial steps the maze itself)
                 mine = own.params
@@ -183,7 +197,10 @@ class GSBFN:
         self._predict_twin = None
         self._predict_f = Features(1)
         self.num_timesteps = 0
-        self._rows: list[dict] = []
+        # What a recording is made of, episode by episode, as gsbfn train keeps it (train.History).
+        self._history = History()
+        if self.spec.grid is not None:
+            self._history.events = unit_events(self._learning.agent, 1, 0, GRID_PLACED)
 
     @property
     def env(self):
@@ -191,17 +208,23 @@ class GSBFN:
         return self._learning.task.env
 
     def get_env(self):
+        """The environment the model learns on (``env``; SB3's name)."""
         return self.env
 
     # ------------------------------------------------------------------ learning
     def learn(self, total_timesteps: int, callback: Callable | list | None = None, progress_bar: bool = False):
         """Learn whole episodes until at least total_timesteps more env steps are done.
 
-        :param total_timesteps: env steps to learn for (the last episode is finished, not cut).
+        :param total_timesteps: env steps to learn for (the last episode is finished, not cut: a
+            model is always at an episode boundary between calls).
         :param callback: a function ``callback(model, episode)`` (or a list of them) called after
             every episode with that episode's row (the columns of trials.csv); returning False stops.
-        :param progress_bar: a progress bar of env steps on stderr (tqdm's, where it is installed).
+        :param progress_bar: a progress bar of env steps on stderr (tqdm's where it is installed,
+            else a line of text; the bar `gsbfn train` draws on a terminal).
         :return: the model.
+
+        Before the first trial of a checkout whose compiled learner is not in numba's cache, a
+        line on stderr says that it is being compiled.
         """
         if isinstance(total_timesteps, bool) or not isinstance(total_timesteps, (int, np.integer)) or total_timesteps < 1:
             raise ConfigError(f"learn(total_timesteps={total_timesteps!r}): allowed: an integer >= 1")
@@ -209,19 +232,19 @@ class GSBFN:
         notice = compile_notice(self.spec)
         if notice is not None:
             print(f"gsbfn: {notice}", file=sys.stderr, flush=True)
-        bar = progress(total_timesteps) if progress_bar else None
+        bar = progress.progress_bar(total_timesteps) if progress_bar else None
         run, end = self._learning, self.num_timesteps + int(total_timesteps)
         every = self.spec.progress_every
         try:
             while self.num_timesteps < end:
-                trial = len(self._rows) + 1
+                trial = len(self._history.rows) + 1
                 res, row = run.trial(trial, self.num_timesteps, cut=False)
-                self._rows.append(row)
+                self._history.add(trial, res, row, self.spec)
                 self.num_timesteps += res.steps
                 if bar is not None:
                     bar.update(min(res.steps, end - (self.num_timesteps - res.steps)))
                 if self.verbose and trial % every == 0:
-                    recent = self._rows[-every:]
+                    recent = self._history.rows[-every:]
                     print(f"[{self.env_id or self.task}/{self.method}/seed{self.seed}] episode {trial}, "
                           f"{self.num_timesteps} steps: return (last {len(recent)}) "
                           f"{sum(r['return'] for r in recent) / len(recent):.4g}, units actor {row['n_actor']} "
@@ -238,7 +261,9 @@ class GSBFN:
         """The action of Eq. (1) at one observation (or a batch, one per row), in the env's own
         action box: u_j = u_j^max g(sum_i omega_ij b_i(s)) (+ n_j, N(0, noise_sigma^2) from a
         generator of predict's own, when not deterministic). Works on buffers of its own, never
-        those learning reads, and returns a new array: ``(action, None)``, as SB3's models do."""
+        those learning reads, and returns a new array: ``(action, None)``, as SB3's models do, so
+        that SB3's ``evaluate_policy(model, env)`` runs on it unchanged and does not change what
+        the model learns next."""
         obs = np.asarray(observation, dtype=np.float64)
         batch = obs.reshape(-1, obs.shape[-1])
         agent = self._learning.agent
@@ -285,18 +310,36 @@ class GSBFN:
         """Every episode learned so far, one entry per column of trials.csv (trial, steps, return,
         n_actor, n_critic: the unit counts after it, alloc_*/elim_*, ...), as read-only arrays."""
         cols = trial_columns(self.task)
-        return {c: _read_only(np.array([r[c] for r in self._rows])) for c in cols}
+        return {c: _read_only(np.array([r[c] for r in self._history.rows])) for c in cols}
 
     def trials_csv(self) -> bytes:
-        """The episodes as `gsbfn train` writes them to trials.csv."""
-        return trials_csv_bytes(self.task, self._rows)
+        """The episodes as `gsbfn train` writes them to trials.csv (the same bytes for the same
+        configuration, seed and episodes: tests/test_api.py)."""
+        return trials_csv_bytes(self.task, self._history.rows)
+
+    def save_recording(self, path) -> None:
+        """A Rerun recording of the episodes learned so far (`rerun FILE` replays it), as
+        `gsbfn train` records a run (run/recording.py): every allocation and elimination with the
+        live units' centres, the unit counts, returns and lengths per episode, and the paths of the
+        episodes gsbfn train keeps (the first, every path_every-th, the first success, the last).
+        Without gsbfn train's noise-free rollout after training, which would draw from the env the
+        model learns on. A loaded model's recording starts at the load: the episodes before it as
+        counts, returns and lengths, its units as they were loaded."""
+        from .recording import write_recording  # Rerun: imported when a recording is written
+
+        if not self._history.rows:
+            raise ValueError("save_recording: nothing learned yet (call learn first)")
+        write_recording(self.task, self.method, self.seed, self.env, self._history.rows, self._history.events,
+                        self._history.kept_motions(), None, self.spec.frame_stride, Path(path))
 
     # ------------------------------------------------------------------ save and load
     def save(self, path) -> None:
-        """One zip: the configuration, method, seed and env id (and a Gymnasium env's calibration)
-        the spec is made from, the networks with their traces and ages, the generators' states
-        (the noise's, the env's start states', predict's) and the episodes' rows. Exact: learning
-        after a load continues as it would have without the save."""
+        """One zip (a path or a file object): ``model.json`` (the configuration, method, seed, env
+        id and a Gymnasium env's calibration: what the spec is rebuilt from), ``networks.npz``
+        (centres, weights, traces, ages, ids), ``generators.json`` (the noise's, the env's start
+        states' and predict's generator states) and ``episodes.npz``. Nothing is pickled, and the
+        env is not saved. Exact: learning after a load gives the same bytes as learning without
+        the break (tests/test_api.py)."""
         run = self._learning
         env = run.task.env
         meta = {"format": SAVE_FORMAT, "task": self.task, "method": self.method, "seed": self.seed,
@@ -310,7 +353,7 @@ class GSBFN:
         parts = {"model.json": json.dumps(meta, sort_keys=True, indent=1).encode(),
                  "generators.json": json.dumps(generators, sort_keys=True).encode(),
                  "networks.npz": npz_bytes(run.agent.state_dict()),
-                 "episodes.npz": npz_bytes({c: np.array([r[c] for r in self._rows]) for c in cols})}
+                 "episodes.npz": npz_bytes({c: np.array([r[c] for r in self._history.rows]) for c in cols})}
         buf = io.BytesIO()
         with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
             for name, data in parts.items():  # fixed dates: the same model, the same bytes
@@ -323,7 +366,8 @@ class GSBFN:
 
     @classmethod
     def load(cls, path, env=None, verbose: int = 0) -> "GSBFN":
-        """A saved model, on `env` (an instance of the same spaces) or on a new env of its id."""
+        """A saved model (a class method), on `env` (an instance of the same spaces) or on a new
+        env of its id; an env whose spaces are not the saved ones is refused in one line."""
         with zipfile.ZipFile(path) as z:
             meta = json.loads(z.read("model.json"))
             generators = json.loads(z.read("generators.json"))
@@ -354,40 +398,9 @@ class GSBFN:
             run.task.env.set_rng_state(generators["env"])
         model.num_timesteps = int(meta["num_timesteps"])
         n = len(episodes["trial"]) if "trial" in episodes else 0
-        model._rows = [{c: episodes[c][i].item() for c in trial_columns(model.task)} for i in range(n)]
+        hist = model._history
+        hist.rows = [{c: episodes[c][i].item() for c in trial_columns(model.task)} for i in range(n)]
+        hist.global_step = model.num_timesteps
+        hist.events = unit_events(run.agent, n + 1, model.num_timesteps, LOADED)
         return model
 
-
-def progress(total: int):
-    """A progress bar of `total` env steps: tqdm's where it is installed, else a line of text on
-    stderr (rewritten in place on a terminal; every tenth on a log)."""
-    try:
-        from tqdm.auto import tqdm
-
-        return tqdm(total=total, unit="step", file=sys.stderr)
-    except ImportError:
-        return TextBar(total)
-
-
-class TextBar:
-    """The progress bar of env steps without tqdm: `update(n)`, `close()`."""
-
-    def __init__(self, total: int, out=None):
-        self.total, self.n, self.out = total, 0, out or sys.stderr
-        self.tty = bool(getattr(self.out, "isatty", lambda: False)())
-        self._shown = -1
-
-    def update(self, n: int):
-        self.n += n
-        tenth = 10 * self.n // self.total
-        if self.tty:
-            width = 30
-            done = width * self.n // self.total
-            print(f"\r[{'#' * done}{'.' * (width - done)}] {self.n}/{self.total} steps", end="", file=self.out, flush=True)
-        elif tenth != self._shown:
-            self._shown = tenth
-            print(f"{self.n}/{self.total} steps ({100 * self.n // self.total} %)", file=self.out, flush=True)
-
-    def close(self):
-        if self.tty:
-            print(file=self.out, flush=True)

@@ -4,6 +4,7 @@ an evaluation, and the run's output files."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import sys
@@ -18,8 +19,9 @@ from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pic
 from ..core.provenance import git_revision, machine, package_versions
 from ..core.results import last_tenth
 from ..learner.agent import ActorCritic
-from .spec import GYM, SUCCESS_KEYS, gym_run_spec, run_spec
-from .trial import compile_notice, grid_placement_events, start_learning, trial_columns
+from .progress import is_terminal, progress_bar
+from .spec import GYM, SUCCESS_KEYS, RunSpec
+from .trial import GRID_PLACED, compile_notice, start_learning, trial_columns, unit_events
 
 
 def keep_motion_reason(task: str, trial: int, row: dict, seen: set, every: int) -> str | None:
@@ -62,30 +64,57 @@ class History:
     wall_s: float | None = 0.0
     timeline: list = field(default_factory=list)  # (trial, global step, seconds so far) at progress lines
 
+    def add(self, trial: int, res, row: dict, spec: RunSpec):
+        """A finished trial (run.trial's result and row): its row, its events at their global
+        steps, its motion if it is kept (keep_motion_reason), and the latest trial's motion."""
+        stride = spec.frame_stride
+        self.rows.append(row)
+        self.events.extend((trial, self.global_step + t, *ev) for t, *ev in res.events)
+        reason = keep_motion_reason(spec.task, trial, row, self.seen, spec.path_every)
+        if reason is not None:
+            self.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
+        self.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
+        self.global_step += res.steps
 
-# Keys of a task's section that do not change what is learned: a checkpoint made under other
-# values of these is still resumed (trials and env_steps, so that a finished run can be extended).
-NOT_LEARNING = ("trials", "progress_every", "checkpoint_every", "recording", "env_steps", "evaluation")
+    def kept_motions(self) -> dict:
+        """The kept motions with the last trial's added (a copy: the checkpoint's history stays as it was)."""
+        motions = dict(self.motions)
+        if self.latest is not None:
+            last, path, rewards = self.latest
+            motions[last] = (motions[last][0] + ", last" if last in motions else "last", path, rewards)
+        return motions
 
 
-def run_section(task: str, cfg: dict) -> dict:
-    """The configuration section a run of this task reads: the task's own, or ladder.learner for a
-    Gymnasium env."""
-    return cfg["ladder"]["learner"] if task == GYM else cfg[task]
+# Fields of the run spec that do not change what is learned: a checkpoint made under other
+# values of these is still resumed (the budget too, so that a finished run can be extended).
+NOT_LEARNING = ("trials", "env_steps", "checkpoint_every", "progress_every", "path_every", "frame_stride",
+                "eval_episodes", "eval_seed")
+KEY_FORMAT = 2  # (1: keyed on the raw configuration section; such a checkpoint is not resumed)
 
 
-def resume_key(task: str, method: str, seed: int, cfg: dict, env_id: str | None = None) -> str:
-    """What identifies a run's checkpoint: the task (and env id), method, seed and the section it reads."""
-    tc = {k: v for k, v in run_section(task, cfg).items() if k not in ("trials", "progress_every")}
-    ident = {"task": task, "method": method, "seed": seed, "cfg": tc}
-    if env_id is not None:
-        ident["env"] = env_id
-    return C.canonical(ident)
+def plain(value):
+    """A spec's value as JSON: dataclasses as their fields, tuples and arrays as lists."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def resume_key(spec: RunSpec) -> str:
+    """What identifies a run's checkpoint: every field of its spec (the env, the calibration and
+    the grid included) but the configuration's record, whose other sections the run does not read."""
+    fields = {f.name: plain(getattr(spec, f.name)) for f in dataclasses.fields(spec) if f.name != "configuration"}
+    return C.canonical({"key_format": KEY_FORMAT, "spec": fields})
 
 
 def _learning_part(key: str) -> dict:
     d = json.loads(key)
-    d["cfg"] = {k: v for k, v in d["cfg"].items() if k not in NOT_LEARNING}
+    d["spec"] = {k: v for k, v in d["spec"].items() if k not in NOT_LEARNING}
     return d
 
 
@@ -116,21 +145,6 @@ def load_checkpoint(out: Path, key: str, spec) -> dict | None:
     return state
 
 
-def gym_calibration(cfg: dict, env_id: str, make_env=None):
-    """The random-policy rollouts of a Gymnasium env (ladder.learner.calibration) on an env of its
-    own (make_env(env_id); default: make_box_env), so that the env a run learns on is not used up
-    by them, and the env's u_max and observation box: what its run spec is made from."""
-    from ..tasks.external import calibrate, make_box_env
-
-    cal_cfg = cfg["ladder"]["learner"]["calibration"]
-    env = (make_env or make_box_env)(env_id)
-    try:
-        cal = calibrate(env, int(cal_cfg["episodes"]), int(cal_cfg["seed"]))
-        return cal, tuple(env.u_max), (env.observation_space.low, env.observation_space.high)
-    finally:
-        env.close()
-
-
 def trials_csv_bytes(task: str, rows: list[dict]) -> bytes:
     """trials.csv: one row per trial (run.trial's rows), floats as their repr (exact)."""
     buf = io.StringIO()
@@ -141,21 +155,15 @@ def trials_csv_bytes(task: str, rows: list[dict]) -> bytes:
     return buf.getvalue().encode()
 
 
-def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int | None = None,
-          progress=sys.stderr, record: bool = True, checkpoint_every: int | None = None,
-          env_id: str | None = None, env_steps: int | None = None) -> dict:
-    """Train one (task, method, seed) run and write trials.csv, network.npz, motions.npz,
+def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) -> dict:
+    """Train the run of `spec` (spec.make_run_spec) and write trials.csv, network.npz, motions.npz,
     recording.rrd and run.json into `out`, all at the end and each atomically (run.json last).
-    Every `checkpoint_every` trials the whole state goes to out/checkpoint.pkl; the same command
+    Every spec.checkpoint_every trials the whole state goes to out/checkpoint.pkl; the same command
     run again after a kill resumes from it and gives the same files as an uninterrupted run.
-    task "gym" trains on the Gymnasium env `env_id` for env_steps env steps (ladder.learner)."""
+    A spec of task "gym" trains on its Gymnasium env for spec.env_steps env steps."""
     t0 = time.perf_counter()
-    calibration = None
-    if task == GYM:
-        calibration, u_max, obs_box = gym_calibration(cfg, env_id)
-        spec = gym_run_spec(cfg, env_id, method, seed, calibration, u_max, obs_box, env_steps, checkpoint_every)
-    else:
-        spec = run_spec(cfg, task, method, seed, trials, checkpoint_every)
+    task, method, seed = spec.task, spec.method, spec.seed
+    env_id = spec.env.env_id if task == GYM else None
     every_ckpt, every_line = spec.checkpoint_every, spec.progress_every
     label = f"{env_id if task == GYM else task}/{method}/seed{seed}"
     out = Path(out)
@@ -167,10 +175,10 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     tk, agent, rng = run.task, run.agent, run.rng
     env = tk.env
     stride = spec.frame_stride
-    key = resume_key(task, method, seed, cfg, env_id if task == GYM else None)
+    key = resume_key(spec)
     hist, start = History(), 1
     if spec.grid is not None:
-        hist.events = grid_placement_events(agent)
+        hist.events = unit_events(agent, 1, 0, GRID_PLACED)
     state = load_checkpoint(out, key, spec)
     if state is not None:
         agent.load_state_dict(state["agent"])
@@ -194,39 +202,43 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     notice = compile_notice(spec)
     if notice is not None and progress is not None:
         print(f"[{label}] {notice}", file=progress, flush=True)
-    while not spec.finished(trial, hist.global_step):
-        trial += 1
-        res, row = run.trial(trial, hist.global_step)
-        hist.rows.append(row)
-        hist.events.extend((trial, hist.global_step + t, *ev) for t, *ev in res.events)
-        reason = keep_motion_reason(task, trial, row, hist.seen, spec.path_every)
-        if reason is not None:
-            hist.motions[trial] = (reason, res.path[::stride].copy(), res.rewards.copy())
-        hist.latest = (trial, res.path[::stride].copy(), res.rewards.copy())
-        hist.global_step += res.steps
-        done = spec.finished(trial, hist.global_step)
-        if trial % every_line == 0 or done:
-            hist.timeline.append((trial, hist.global_step, elapsed()))
-            if progress is not None:
+    bar = None  # a terminal gets a bar of the trials (of env steps on a Gymnasium env); a log, lines
+    if progress is not None and is_terminal(progress):
+        total, done_before = (spec.trials, trial) if spec.env_steps is None else (spec.env_steps, hist.global_step)
+        bar = progress_bar(total, "trial" if spec.env_steps is None else "step", progress, done_before,
+                           f"[{label}]")
+    try:
+        while not spec.finished(trial, hist.global_step):
+            trial += 1
+            res, row = run.trial(trial, hist.global_step)
+            hist.add(trial, res, row, spec)
+            done = spec.finished(trial, hist.global_step)
+            if bar is not None:
+                bar.update(1 if spec.env_steps is None else res.steps)
+            if trial % every_line == 0 or done:
+                hist.timeline.append((trial, hist.global_step, elapsed()))
                 recent = hist.rows[-every_line:]
                 rate = sum(r["success"] for r in recent) / len(recent)
                 mean_ret = sum(r["return"] for r in recent) / len(recent)
-                print(f"[{label}] trial {trial}{'' if spec.trials is None else f'/{spec.trials}'}, "
-                      f"{hist.global_step} steps: steps {res.steps}, return (last {len(recent)}) {mean_ret:.4g}, "
-                      f"success rate {rate:.2f}, units actor {agent.actor.n} critic {agent.critic.n}",
-                      file=progress, flush=True)
-        # A trial cut by a budget of env steps is not checkpointed: a larger budget replays it whole.
-        cut = spec.env_steps is not None and done and not (res.terminated or res.steps == env.max_episode_steps)
-        if (trial % every_ckpt == 0 or done) and not cut:
-            hist.wall_s = elapsed()
-            save_checkpoint(out, key, trial, agent, rng, hist, env_rng())
+                recent_text = (f"return (last {len(recent)}) {mean_ret:.4g}, success rate {rate:.2f}, "
+                               f"units actor {agent.actor.n} critic {agent.critic.n}")
+                if bar is not None:
+                    bar.set_postfix_str(recent_text)
+                elif progress is not None:
+                    print(f"[{label}] trial {trial}{'' if spec.trials is None else f'/{spec.trials}'}, "
+                          f"{hist.global_step} steps: steps {res.steps}, {recent_text}", file=progress, flush=True)
+            # A trial cut by a budget of env steps is not checkpointed: a larger budget replays it whole.
+            cut = spec.env_steps is not None and done and not (res.terminated or res.steps == env.max_episode_steps)
+            if (trial % every_ckpt == 0 or done) and not cut:
+                hist.wall_s = elapsed()
+                save_checkpoint(out, key, trial, agent, rng, hist, env_rng())
+    finally:
+        if bar is not None:
+            bar.close()
 
     evaluation = run.evaluate()
     greedy = evaluation[0]
-    # The last trial's motion is kept too (a copy: the checkpoint's history stays as it was).
-    motions = dict(hist.motions)
-    last, path, rewards = hist.latest
-    motions[last] = (motions[last][0] + ", last" if last in motions else "last", path, rewards)
+    motions = hist.kept_motions()  # (the last trial's too)
     rows = hist.rows
     tenth = last_tenth(rows)
     summary = {
@@ -268,7 +280,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
     run = {
         "task": task, "method": method, "seed": seed, "trials": spec.trials,
         "summary": summary, "success_criterion": criterion,
-        "config": cfg, "versions": package_versions(), "code_revision": git_revision(),
+        "config": json.loads(spec.configuration), "versions": package_versions(), "code_revision": git_revision(),
         "machine": machine(),  # this sitting's CPU and SIMD levels (the numpy reference's last bits follow them)
         "resumed_from_trial": None if state is None else state["trial"],
         # The whole run's (every sitting's) time; us_per_step divides it by all the run's steps.
@@ -279,7 +291,7 @@ def train(task: str, method: str, seed: int, out: Path, cfg: dict, trials: int |
         "timeline": [[t, n, None if sec is None else round(sec, 3)] for t, n, sec in hist.timeline],
     }
     if task == GYM:
-        run.update(env=env_id, env_steps=spec.env_steps, calibration=calibration.as_dict(),
+        run.update(env=env_id, env_steps=spec.env_steps, calibration=spec.calibration.as_dict(),
                    shape=list(spec.network.shape), reward_gain=spec.reward_gain, u_max=list(spec.u_max))
     atomic_write_json(out / "run.json", run)
     return run
