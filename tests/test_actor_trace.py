@@ -25,7 +25,7 @@ from gsbfn.learner.compiled import session as KS
 from gsbfn.learner.compiled import units as KU
 from gsbfn.learner.network import BasisNetwork, Features, NetworkParams
 from gsbfn.run import spec as RS
-from gsbfn.run.train import GYM, gym_calibration, train
+from gsbfn.run.train import train
 from gsbfn.run.trial import NoiseSource, make_agent, make_task, run_trial
 from gsbfn.tasks.maze import compiled as MC
 
@@ -92,7 +92,7 @@ def test_lambda_a_zero_is_eq4_and_the_trace_changes_the_run(tmp_path, backend):
     for name, agent in [("absent", {}), ("off", {"actor_trace": False}), ("zero", {"actor_trace": True, "actor_lambda": 0.0}),
                         ("on", {"actor_trace": True})]:
         cfg = C.resolve({"maze": {"trials": 6, "backend": backend, "agent": agent}})
-        train("maze", "ae", 2, tmp_path / name, cfg, progress=None, record=False)
+        train(RS.make_run_spec(cfg, "maze", "ae", 2), tmp_path / name, progress=None, record=False)
         with np.load(tmp_path / name / "network.npz") as z:
             runs[name] = ((tmp_path / name / "trials.csv").read_bytes(), {k: z[k] for k in z.files})
     assert (tmp_path / "absent" / "network.npz").read_bytes() == (tmp_path / "off" / "network.npz").read_bytes()
@@ -207,8 +207,7 @@ def gym_pair(backend, seed=1):
     cfg = C.resolve({"ladder": {"learner": {"agent": {"actor_trace": True, "actor_lambda": 0.9, "gamma": 0.99},
                                             "network": {"initial_capacity": 4, "growth_block": 4, "eps_max": 5.0,
                                                         "T_erase": 50, "T_add": 5}}}})
-    cal, u_max, obs_box = gym_calibration(cfg, "Pendulum-v1")
-    spec = RS.gym_run_spec(cfg, "Pendulum-v1", "ae", seed, cal, u_max, obs_box)
+    spec = RS.make_run_spec(cfg, RS.GYM, "ae", seed, env_id="Pendulum-v1")
     tk = make_task(spec)
     ref, other = (make_agent(spec, 3) for _ in range(2))
     noise = NoiseSource(spec.noise, tk.env.max_episode_steps, ref.k, np.random.default_rng(seed))
@@ -283,9 +282,9 @@ def test_an_interrupted_compiled_maze_trial_with_the_trace_is_bit_identical(back
 def test_a_resumed_maze_run_with_the_trace_equals_an_unbroken_one(tmp_path):
     cfg = C.resolve({"maze": {"trials": 30, "checkpoint_every": 7, "agent": {"actor_trace": True, "actor_lambda": 0.9}}})
     short = C.resolve({**cfg, "maze": {**cfg["maze"], "trials": 18}})
-    train("maze", "ae", 5, tmp_path / "whole", cfg, progress=None, record=False)
-    train("maze", "ae", 5, tmp_path / "parts", short, progress=None, record=False)
-    run = train("maze", "ae", 5, tmp_path / "parts", cfg, progress=None, record=False)
+    train(RS.make_run_spec(cfg, "maze", "ae", 5), tmp_path / "whole", progress=None, record=False)
+    train(RS.make_run_spec(short, "maze", "ae", 5), tmp_path / "parts", progress=None, record=False)
+    run = train(RS.make_run_spec(cfg, "maze", "ae", 5), tmp_path / "parts", progress=None, record=False)
     assert run["resumed_from_trial"] == 18
     assert all((tmp_path / "whole" / f).read_bytes() == (tmp_path / "parts" / f).read_bytes() for f in SAME)
     with np.load(tmp_path / "whole" / "network.npz") as z:
