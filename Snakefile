@@ -21,6 +21,7 @@ include: "rules/baseline.smk"
 include: "rules/positive_control.smk"
 include: "rules/humanoid_map.smk"
 include: "rules/ladder.smk"
+include: "rules/ablation.smk"
 include: "rules/data.smk"
 
 

@@ -348,3 +348,16 @@ ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbf
       threshold: 9100
       threshold_from: "Gymnasium's reward_threshold"
       ppo: {normalize: true, n_envs: 1, batch_size: 512, n_steps: 128, gamma: 0.98, learning_rate: 0.000155454, ent_coef: 1.05057e-06, clip_range: 0.4, n_epochs: 10, gae_lambda: 0.8, max_grad_norm: 0.5, vf_coef: 0.695929, source: "RL Zoo hyperparams/ppo.yml, InvertedDoublePendulum-v3"}
+
+ablation:            # `snakemake -j2 ablation` (paper_report/ablation.md), beyond the paper: actor trace x horizon x learner
+  screen: false      # true: one seed per cell (a cheap first look; the full ablation reuses its runs)
+  actor_trace: [false, true]
+  # actor_lambda: 0.9  # the on cells' lambda_a (absent: the horizon's lambda)
+  horizons:          # agent.gamma, agent.lambda per env step
+    - {gamma: 0.9, lambda: 0.6}
+    - {gamma: 0.99, lambda: 0.9}
+  rungs:             # on the ladder's chosen cell of each rung and learner, its first `seeds` evaluation seeds
+    - {env: InvertedPendulum-v5, seeds: 10}
+    - {env: Swimmer-v5, seeds: 5}
+    - {env: InvertedDoublePendulum-v5, seeds: 5}
+  humanoid: {reading: rate-gl-s-dmax, seeds: 10, methods: [a, ae]}   # at the paper's protocol, the reading's own horizon

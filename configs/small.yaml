@@ -43,3 +43,8 @@ ladder:                # `snakemake -j2 ladder --configfile configs/small.yaml`:
     - {env: InvertedPendulum-v5, dim: 4, budget: 1000, extra: mujoco, threshold: 950, ppo: {n_steps: 256}}
     - {env: Swimmer-v5, dim: 8, budget: 2000, extra: mujoco, threshold: 360, ppo: {n_steps: 256}}
     - {env: InvertedDoublePendulum-v5, dim: 9, budget: 1000, extra: mujoco, threshold: 9100, ppo: {n_steps: 256}}
+ablation:              # `snakemake -j2 ablation --configfile configs/small.yaml`: two of the smoke ladder's rungs, one seed
+  rungs:
+    - {env: Pendulum-v1, seeds: 1}
+    - {env: InvertedPendulum-v5, seeds: 1}
+  humanoid: {seeds: 1}

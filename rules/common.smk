@@ -251,6 +251,31 @@ def get_ladder_runtime(env_id, budget_key):
 LADDER_PROJECT = [t for t in config["ladder"]["project_rungs"] if t in TASKS]
 
 
+# The ablation (rules/ablation.smk): actor trace x horizon x learner on the ladder's chosen cells.
+from gsbfn.pipeline.ablation import spec as ab_spec  # noqa: E402
+
+try:
+    ab_spec.check(config)
+except gconf.ConfigError as exc:
+    raise WorkflowError(str(exc)) from None
+
+ABL = f"{RESULTS}/ablation"
+ABL_RUNGS = ab_spec.rung_envs(config)
+ABL_CELLS = [c["name"] for c in ab_spec.cells(config)]
+ABL_HUMANOID = [t["name"] for t in ab_spec.trace_levels(config)] if ab_spec.humanoid_methods(config) else []
+
+
+def get_ablation_run_dirs(group):
+    """An ablation group's runs under results/: a rung's, or the humanoid's ("humanoid")."""
+    if group == "humanoid":
+        return [f"{ABL}/humanoid/{m}/{c}/seed{s}" for m, c, s in ab_spec.humanoid_runs(config)]
+    return [f"{ABL}/{e}/{m}/{c}/seed{s}" for e, m, c, s in ab_spec.rung_runs(config) if e == group]
+
+
+def get_ablation_groups():
+    return [f"{DATA}/ablation/{g}" for g in ABL_RUNGS + (["humanoid"] if ABL_HUMANOID else [])]
+
+
 # Results as data (rules/data.smk): the groups of runs packed into data/, what each report reads.
 def notice_for(*kinds):
     """The stale-results notice of a page that reads data of these kinds (rule data_notice; empty
@@ -343,6 +368,8 @@ def data_items(group):
         paths = get_variant_run_dirs(rel[1]) + get_variant_json(rel[1])
     elif rel[0] == "positive_control":
         paths = get_pc_group_items(rel[1], rel[2])
+    elif rel[0] == "ablation":
+        paths = get_ablation_run_dirs(rel[1])
     elif rel[0] == "ladder":
         paths = get_rung_pack_runs(rel[1]) + get_rung_tuning_runs(rel[1]) + get_rung_json(rel[1])
     else:
@@ -396,6 +423,9 @@ PAPER_GROUPS = {
                          [f"{DATA}/positive_control/{g}" for g in PC_GROUPS] + [f"{DATA}/humanoid"]),
     "ladder": ([f"{REPORT}/ladder.md", f"{FIGURES}/ladder.png"],
                [f"{DATA}/ladder/{r}" for r in LADDER_RUNGS] + [f"{DATA}/{t}" for t in LADDER_PROJECT]),
+    # (the ladder's rungs too: the learns test and the chosen cells are the ladder's)
+    "ablation": ([f"{REPORT}/ablation.md", f"{FIGURES}/ablation.png"],
+                 get_ablation_groups() + [f"{DATA}/ladder/{r}" for r in LADDER_RUNGS]),
 }
 
 
@@ -503,6 +533,21 @@ def write_derived_configs():
                 from gsbfn.pipeline.ladder.tuning import write_selection
 
                 write_selection(packed, f"{LADDER}/{rung}/{m}/config.yaml", f"{LADDER}/{rung}/{m}/tuning.json")
+    write_ablation_configs()
+
+
+def write_ablation_configs():
+    """The ablation's cells (rules/ablation.smk), as the ladder's: a rung's cell wherever the ladder's
+    chosen cell of its learner is known, the humanoid's from config.yaml."""
+    for rung in ABL_RUNGS:
+        for m in get_ladder_methods(rung):
+            chosen = f"{LADDER}/{rung}/{m}/config.yaml"
+            if os.path.exists(chosen):
+                for c in ABL_CELLS:
+                    gconf.write_yaml_if_changed(ab_spec.cell_config(gconf.load_raw(chosen), config, c),
+                                                f"{ABL}/{rung}/{m}/{c}/config.yaml")
+    for c in ABL_HUMANOID:
+        gconf.write_yaml_if_changed(ab_spec.humanoid_config(config, c), f"{ABL}/humanoid/{c}/config.yaml")
 
 
 write_derived_configs()

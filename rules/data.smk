@@ -24,7 +24,7 @@ rule pack_run:
     output:
         directory(f"{DATA}/{{run}}"),
     wildcard_constraints:
-        run=r"(maze|humanoid|sensitivity|positive_control|ladder)/.+/seed\d+",
+        run=r"(maze|humanoid|sensitivity|positive_control|ladder|ablation)/.+/seed\d+",
     params:
         results=lambda w, input: prefix_of(input[0], f"{w.run}/run.json"),
         data=lambda w, output: prefix_of(output[0], w.run),

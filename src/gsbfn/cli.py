@@ -19,6 +19,8 @@
   gsbfn ladder ppo --env ID --seed N --out DIR [--config FILE] [--env-steps N]
   gsbfn ladder aggregate --root DIR --out-summary FILE --out-curves FILE [--config FILE]
   gsbfn ladder report --summary FILE --curves FILE --out-md FILE --out-figure FILE [--project TASK SUMMARY]...
+  gsbfn ablation plan [--config FILE]... [--data DIR]
+  gsbfn ablation report --config FILE --ladder FILE --root DIR --out-md FILE --out-figure FILE
 
 Bad arguments and bad configuration values end with a one-paragraph message and exit status 2;
 a numerical fault (NaN, a unit cap, a diverged simulation) with one naming trial, step and network, status 3.
@@ -154,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     un.add_argument("--out", required=True, type=Path, help="JSON file to write")
     _add_positive_control(sub)
     _add_ladder(sub)
+    _add_ablation(sub)
     _add_data(sub)
     return ap
 
@@ -222,6 +225,47 @@ def _add_ladder(sub):
                     help="a project task's main summary.json, shown as a rung (repeatable)")
     rp.add_argument("--positive-control", nargs="+", type=Path, default=[], metavar="RUN",
                     help="the positive control's PPO runs on the humanoid (data/positive_control/ppo/main/seedN)")
+
+
+def _add_ablation(sub):
+    """`gsbfn ablation ...`: the plan of `snakemake -j2 ablation` and its page."""
+    ab = sub.add_parser("ablation", help="actor trace x horizon x learner, beyond the paper (paper_report/ablation.md)")
+    abs_ = ab.add_subparsers(dest="ablation_command", required=True)
+    pl = abs_.add_parser("plan", help="the ablation's runs and their cost, from the ladder's and humanoid's committed runs")
+    pl.add_argument("--config", nargs="+", type=Path, default=[], help="YAML files of the shape of config.yaml, "
+                    "laid over one another (default: the defaults)")
+    pl.add_argument("--data", type=Path, default=Path("data"), help="the committed results data (default: data)")
+    rp = abs_.add_parser("report", help="write ablation.md and its figure")
+    rp.add_argument("--config", required=True, type=Path, help="the ablation's configuration (results/ablation/config.yaml)")
+    rp.add_argument("--ladder", required=True, type=Path, help="the ladder's summary.json")
+    rp.add_argument("--root", required=True, type=Path, help="the folder of the packed ablation runs (data/ablation)")
+    rp.add_argument("--out-md", required=True, type=Path)
+    rp.add_argument("--out-figure", required=True, type=Path)
+    rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
+
+
+def _ablation(args) -> int:
+    from .pipeline.ablation import report as AR
+    from .pipeline.ablation import spec as AS
+
+    if args.ablation_command == "plan":
+        cfg = C.load_many(args.config) if args.config else C.resolve({})
+        AS.check(cfg)
+        est = AS.cost_estimate(cfg, args.data / "ladder", args.data / "humanoid")
+        print(f"{len(AS.rung_runs(cfg))} rung runs, {len(AS.humanoid_runs(cfg))} humanoid runs"
+              f"{' (a screen: one seed per cell)' if cfg['ablation']['screen'] else ''}; estimated from {args.data}:")
+        print("\n".join(AR.cost_lines(est)))
+        return 0
+    for flag, path in (("--config", args.config), ("--ladder", args.ladder), ("--root", args.root)):
+        if not path.exists():
+            raise UsageError(f"{flag} {path}: no such file or folder")
+    cfg = C.load(args.config)
+    AS.check(cfg)
+    try:
+        AR.write_report(cfg, args.ladder, args.root, args.out_md, args.out_figure, notice=_notice(args.notice))
+    except (FileNotFoundError, ValueError) as exc:
+        raise UsageError(f"--root {args.root}: {exc}") from None
+    return 0
 
 
 def _page_parser(subparsers, name: str, help_text: str):
@@ -552,6 +596,8 @@ def _dispatch(args) -> int:
         return _positive_control(args)
     if args.command == "ladder":
         return _ladder(args)
+    if args.command == "ablation":
+        return _ablation(args)
     if args.command == "pack":
         from .pipeline.data import pack
 

@@ -1054,3 +1054,89 @@ properties:
             threshold: 9100
             threshold_from: "Gymnasium's reward_threshold"
             ppo: {normalize: true, n_envs: 1, batch_size: 512, n_steps: 128, gamma: 0.98, learning_rate: 0.000155454, ent_coef: 1.05057e-06, clip_range: 0.4, n_epochs: 10, gae_lambda: 0.8, max_grad_norm: 0.5, vf_coef: 0.695929, source: "RL Zoo hyperparams/ppo.yml, InvertedDoublePendulum-v3"}
+  ablation:
+    description: >
+      `snakemake -j2 ablation` (paper_report/ablation.md), beyond the paper: which part of the
+      method keeps GSBFN from learning the ladder's larger rungs. A cell is the ladder's chosen
+      cell of a rung and learner (its tuning.json: C, sigma, T_erase as tuned there) with two
+      factors laid over its agent section: the actor trace (agent.actor_trace) and the horizon
+      (agent.gamma, agent.lambda). It trains at the rung's budget on the first `seeds` of the
+      rung's evaluation seeds; the humanoid's cells are a positive-control reading at the paper's
+      protocol, with and without the actor trace.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      screen:
+        description: >
+          true: one seed per cell (the first of each rung's and the humanoid's seeds), a cheap
+          first look; the full ablation later reuses those runs.
+        type: boolean
+        default: false
+      actor_trace:
+        description: >
+          The levels of the actor-trace factor. false leaves agent.actor_trace out (Eq. 4 as
+          printed: an explicit false would train the same runs under another hash), true sets it.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: boolean}
+        default: [false, true]
+      actor_lambda:
+        description: >
+          The on cells' agent.actor_lambda (lambda_a). Absent: the horizon's lambda, as the
+          actor-critic with traces takes it.
+        type: number
+        minimum: 0
+        maximum: 1
+      horizons:
+        description: >
+          The levels of the horizon factor on the rungs: agent.gamma and agent.lambda per env step
+          (the ladder's unit, ladder.learner.agent.gamma_per).
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [gamma, lambda]
+          properties:
+            gamma: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+            lambda: {type: number, minimum: 0, maximum: 1}
+        default:
+          - {gamma: 0.9, lambda: 0.6}
+          - {gamma: 0.99, lambda: 0.9}
+      rungs:
+        description: >
+          The rungs of ladder.rungs the ablation runs on, each on its first `seeds` evaluation
+          seeds (at most the ladder's count there). The learners are the ladder's on that rung:
+          A-GSBFN, AE-GSBFN and the fixed grid where the state has at most ladder.grid_max_dim entries.
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [env, seeds]
+          properties:
+            env: {type: string}
+            seeds: {type: integer, minimum: 1}
+        default:
+          - {env: InvertedPendulum-v5, seeds: 10}
+          - {env: Swimmer-v5, seeds: 5}
+          - {env: InvertedDoublePendulum-v5, seeds: 5}
+      humanoid:
+        description: >
+          The humanoid's part: a reading of positive_control.readings (the humanoid section with
+          its `set` laid over it) at the paper's protocol (humanoid.trials), each level of the
+          actor-trace factor at the reading's own horizon (its gamma and lambda are part of the
+          reading), `seeds` seeds from first_seed per method. seeds 0: no humanoid part.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          reading: {type: string, default: rate-gl-s-dmax}
+          seeds: {type: integer, minimum: 0, default: 10}
+          methods:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [a, ae]}
+            default: [a, ae]

@@ -133,12 +133,14 @@ def _ppo(root: Path, rung: dict, seeds: list[int]) -> tuple[dict, dict, list]:
     return entry, curves, runs
 
 
-def _check_selected(table: dict, runs: list[dict], where: Path):
+def _check_selected(table: dict, runs: list[dict], where: Path, ignore: tuple = ()):
     """Every evaluation run ran the cell its tuning table selects (a run trained before its rung's
-    tuning runs were trained again would not: the pipeline does not retrain it by itself)."""
-    chosen = next(c for c in table["cells"] if c["cell"] == table["selected"])["values"]
+    tuning runs were trained again would not: the pipeline does not retrain it by itself), on the
+    grid's keys less `ignore` (those a run changes on purpose: the ablation's factors)."""
+    chosen = {k: v for k, v in next(c for c in table["cells"] if c["cell"] == table["selected"])["values"].items()
+              if k not in ignore}
     for run in runs:
-        if C.grid_values(run["config"]) != chosen:
+        if {k: v for k, v in C.grid_values(run["config"]).items() if k not in ignore} != chosen:
             raise ValueError(f"{where}/seed{run['seed']}: trained with {C.grid_values(run['config'])}, but the tuning "
                              f"selects {table['selected']} ({chosen}): train it again (delete its folder under "
                              "results/ and data/)")
