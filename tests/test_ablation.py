@@ -1,0 +1,201 @@
+"""The ablation (beyond the paper): its cells laid on the ladder's chosen cells, the factors' main
+effects on hand-made runs, the configuration's checks, the DAG of `snakemake -n ablation`, and a
+tiny `snakemake ablation` for real."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import snakemake
+from gsbfn.core import config as C
+from gsbfn.core.stats import mean_interval
+from gsbfn.pipeline.ablation import spec as S
+from gsbfn.pipeline.ablation.report import main_effects
+
+
+def _chosen():
+    """A chosen cell as gsbfn ladder select writes it: the ladder's learner with a tuned cell over it."""
+    cfg = C.resolve({})
+    cell = C.ladder_cells(cfg, "ae")[-1]
+    return cfg, C.ladder_cell_config(cfg, "ae", cell["name"])
+
+
+def test_the_cells_are_trace_by_horizon_named_by_their_values():
+    cfg = C.resolve({})
+    assert [c["name"] for c in S.cells(cfg)] == [
+        "trace-off-gamma-0-9-lambda-0-6", "trace-off-gamma-0-99-lambda-0-9",
+        "trace-on-gamma-0-9-lambda-0-6", "trace-on-gamma-0-99-lambda-0-9"]
+    named = C.resolve({"ablation": {"actor_lambda": 0.5, "horizons": [{"gamma": 0.95, "lambda": 0.7}]}})
+    assert [c["name"] for c in S.cells(named)] == ["trace-off-gamma-0-95-lambda-0-7", "trace-on-la-0-5-gamma-0-95-lambda-0-7"]
+    # the grid only where the state is small enough; the ladder's first seeds
+    assert S.rung_methods(cfg, "InvertedPendulum-v5") == ["a", "ae", "grid"]
+    assert S.rung_methods(cfg, "Swimmer-v5") == ["a", "ae"]
+    assert S.rung_seeds(cfg, "InvertedPendulum-v5") == list(range(1, 11))
+    assert S.rung_seeds(cfg, "Swimmer-v5") == [1, 2, 3, 4, 5]
+    assert len(S.rung_runs(cfg)) == 4 * (3 * 10 + 2 * 5 + 2 * 5) and len(S.humanoid_runs(cfg)) == 2 * 2 * 10
+    screen = C.resolve({"ablation": {"screen": True}})
+    assert len(S.rung_runs(screen)) == 4 * (3 + 2 + 2) and S.humanoid_seeds(screen) == [1]
+
+
+def test_a_cell_is_the_chosen_cell_with_the_factor_and_nothing_else():
+    cfg, chosen = _chosen()
+    for c in S.cells(cfg):
+        out = S.cell_config(chosen, cfg, c["name"])
+        agent, before = out["ladder"]["learner"]["agent"], chosen["ladder"]["learner"]["agent"]
+        assert (agent["gamma"], agent["lambda"]) == (c["gamma"], c["lambda"])
+        if c["on"]:
+            assert agent["actor_trace"] is True and "actor_lambda" not in agent
+        else:
+            assert "actor_trace" not in agent and "actor_lambda" not in agent  # absent, not false
+        # C, sigma, T_erase and every other key as the ladder chose them
+        rest = {k: v for k, v in agent.items() if k not in ("gamma", "lambda", "actor_trace")}
+        assert rest == {k: v for k, v in before.items() if k not in ("gamma", "lambda")}
+        assert {k: v for k, v in out["ladder"]["learner"].items() if k != "agent"} == \
+            {k: v for k, v in chosen["ladder"]["learner"].items() if k != "agent"}
+    # an off cell removes a trace the chosen cell had; the humanoid's cells are the reading's
+    traced = json.loads(json.dumps(chosen))
+    traced["ladder"]["learner"]["agent"].update(actor_trace=True, actor_lambda=0.3)
+    assert "actor_trace" not in S.cell_config(traced, cfg, S.cells(cfg)[0]["name"])["ladder"]["learner"]["agent"]
+    on = S.humanoid_config(cfg, "trace-on")["humanoid"]["agent"]
+    assert on["actor_trace"] is True and on["gamma_per"] == "second" and on["lambda_per"] == "second"
+    assert "actor_trace" not in S.humanoid_config(cfg, "trace-off")["humanoid"]["agent"]
+    assert S.humanoid_config(cfg, "trace-off")["humanoid"]["network"]["delta_max"] == 0.005
+
+
+def test_main_effects_are_paired_differences_with_known_answers():
+    cfg = C.resolve({"ablation": {"rungs": [{"env": "Pendulum-v1", "seeds": 2}]}})
+    names = [c["name"] for c in S.cells(cfg)]  # off-short, off-long, on-short, on-long
+    base = {"off-short": 0.0, "off-long": -10.0, "on-short": 5.0, "on-long": 20.0}
+    shift = {"a": 0.0, "ae": 1.0, "grid": 3.0}
+    rung = {"index": 0, "methods": {m: {n: {"seeds": [1, 2], "final_return": [v + shift[m] + s for s in (0.0, 2.0)],
+                                            "n_actor": [1, 1]} for n, v in zip(names, base.values())}
+                                    for m in ("a", "ae", "grid")}}
+    effects = {e["contrast"]: e for e in main_effects(cfg, rung)}
+    trace = effects["trace-on − trace-off"]
+    # (5 - 0 and 20 + 10, for each learner and seed): mean 17.5 over 12 pairs
+    assert trace["factor"] == "actor trace" and trace["pairs"] == 12 and trace["effect"].value == pytest.approx(17.5)
+    # (the pairs in order: per learner, the short horizon's two seeds, then the long one's)
+    assert trace["effect"] == mean_interval(np.array([5.0, 5.0, 30.0, 30.0] * 3), seed=0)
+    assert effects["gamma-0-99-lambda-0-9 − gamma-0-9-lambda-0-6"]["effect"].value == pytest.approx((-10 + 15) / 2)
+    assert effects["AE-GSBFN − A-GSBFN"]["effect"].value == pytest.approx(1.0)
+    assert effects["fixed grid − A-GSBFN"]["effect"].value == pytest.approx(3.0)
+    assert effects["AE-GSBFN − A-GSBFN"]["effect"].low == pytest.approx(1.0)  # no spread: a point
+
+
+@pytest.mark.parametrize("raw,match", [
+    ({"ablation": {"horizon": [{"gamma": 0.9, "lambda": 0.6}]}}, "ablation: Additional properties .*'horizon'"),
+    ({"ablation": {"horizons": [{"gamma": 1.0, "lambda": 0.6}]}}, r"ablation.horizons.0.gamma: 1.0 is not allowed"),
+    ({"ablation": {"actor_trace": [True, True]}}, "ablation.actor_trace"),
+    ({"ablation": {"rungs": [{"env": "InvertedPendulum-v5"}]}}, "'seeds' is a required property"),
+    ({"ablation": {"humanoid": {"methods": ["grid"]}}}, "ablation.humanoid.methods.0: 'grid' is not allowed"),
+])
+def test_a_bad_ablation_key_is_refused_by_the_schema(raw, match):
+    with pytest.raises(C.ConfigError, match=match):
+        C.resolve(raw)
+
+
+@pytest.mark.parametrize("raw,match", [
+    ({"ablation": {"rungs": [{"env": "Hopper-v5", "seeds": 1}]}}, r"ablation.rungs\[0\].env: 'Hopper-v5' is not a rung"),
+    ({"ablation": {"rungs": [{"env": "Swimmer-v5", "seeds": 11}]}},
+     r"ablation.rungs\[0\].seeds: 11, but the ladder has 10 evaluation seeds on Swimmer-v5"),
+    ({"ablation": {"rungs": [{"env": "Swimmer-v5", "seeds": 1}, {"env": "Swimmer-v5", "seeds": 2}]}}, "a rung already"),
+    ({"ablation": {"humanoid": {"reading": "no-such"}}}, "reading 'no-such' is not in positive_control.readings"),
+])
+def test_what_the_schema_cannot_say_is_refused_by_the_check(raw, match):
+    with pytest.raises(C.ConfigError, match=match):
+        S.check(C.resolve(raw))
+
+
+def test_the_workflow_stops_on_a_bad_ablation_rung(root, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({"ablation": {"rungs": [{"env": "Hopper-v5", "seeds": 1}]}}))
+    proc = snakemake(root, tmp_path, "-n", "ablation", "--configfile", str(bad))
+    assert proc.returncode != 0 and "ablation.rungs[0].env: 'Hopper-v5' is not a rung" in proc.stdout + proc.stderr
+
+
+def _job_counts(out: str) -> dict:
+    table = out[out.index("Job stats:"):].splitlines()[3:]
+    return {line.split()[0]: int(line.split()[1]) for line in table if len(line.split()) == 2 and line.split()[1].isdigit()}
+
+
+@pytest.mark.parametrize("configfile,runs", [("configs/small.yaml", (4 * (3 + 3), 2 * 2)),
+                                             ("configs/ablation-screen.yaml", (4 * (3 + 2 + 2), 2 * 2))])
+def test_the_ablation_plans_one_job_per_run(root, tmp_path, configfile, runs):
+    proc = snakemake(root, tmp_path, "-n", "ablation", "--configfile", str(root / configfile))
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-2000:]
+    counts = _job_counts(out)
+    assert (counts["ablation_train"], counts["ablation_humanoid_train"]) == runs
+    assert counts["ablation_report"] == 1 and counts["ablation"] == 1
+    # each run is packed into data/ablation as it finishes
+    assert "data-small/ablation/" in out if "small" in configfile else "data/ablation/" in out
+
+
+def test_the_default_pipeline_does_not_plan_the_ablation_without_its_data(root, tmp_path):
+    proc = snakemake(root, tmp_path, "-n", "--configfile", str(root / "configs" / "small.yaml"))
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-2000:]
+    assert "ablation.md" not in out and "rule ablation" not in out and "results-small/ablation/" not in out
+    assert "rule report:" in out  # (the dry run did plan the default pipeline)
+
+
+# ---------------------------------------------------------------------- the pipeline, for real
+TINY = {
+    "seeds": 1, "tasks": ["humanoid"], "humanoid": {"trials": 2},
+    "ladder": {"seeds": 1, "ppo_seeds": 0, "tuning": {"seeds": [1001], "grid": [{"key": "shape_scale", "values": [1.0]}]},
+               "rungs": [{"env": "Pendulum-v1", "dim": 3, "budget": 400, "threshold": -400,
+                          "anchors": [{"algorithm": "TD3", "score": -152, "steps": 20000}]}]},
+    "ablation": {"rungs": [{"env": "Pendulum-v1", "seeds": 1}], "humanoid": {"seeds": 1}},
+}
+
+
+@pytest.fixture(scope="module")
+def tiny(root, tmp_path_factory):
+    """`snakemake -j2 ablation` on a tiny configuration: Pendulum-v1 at 400 env steps, one seed, and
+    the humanoid at 2 trials."""
+    work = tmp_path_factory.mktemp("ablation")
+    small = yaml.safe_load((root / "configs" / "small.yaml").read_text())
+    for key, val in TINY.items():
+        small[key] = {**small.get(key, {}), **val} if isinstance(val, dict) else val
+    cfg = work / "tiny.yaml"
+    cfg.write_text(yaml.safe_dump(small, sort_keys=False))
+    proc = snakemake(root, work, "-j2", "ablation", "--configfile", str(cfg), timeout=1800)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return work, C.load(cfg)
+
+
+@pytest.mark.slow  # a tiny ladder, 12 ablation runs and 4 humanoid runs
+def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
+    work, cfg = tiny
+    md = (work / "paper_report-small" / "ablation.md").read_text()
+    assert (work / "figures-small" / "ablation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "](../figures-small/ablation.png)" in md and "*Beyond the paper*" in md
+    res = work / "results-small"
+    for m in ("a", "ae", "grid"):
+        chosen = C.load_raw(res / "ladder" / "Pendulum-v1" / m / "config.yaml")["ladder"]["learner"]
+        for c in S.cells(cfg):
+            run = json.loads((work / "data-small" / "ablation" / "Pendulum-v1" / m / c["name"] / "seed1" / "run.json").read_text())
+            learner = run["config"]["ladder"]["learner"]
+            assert run["summary"]["total_steps"] == 400 and run["seed"] == 1
+            # the factor on top of the rung's chosen cell, the rest unchanged
+            assert learner["agent"].get("actor_trace") is (True if c["on"] else None)
+            assert (learner["agent"]["gamma"], learner["agent"]["lambda"]) == (c["gamma"], c["lambda"])
+            assert learner["shape_scale"] == chosen["shape_scale"]
+            assert learner["agent"]["noise"] == chosen["agent"]["noise"]
+            assert learner["network"]["T_erase"] == chosen["network"]["T_erase"]
+            f = run["summary"]["eval_return"]
+            from gsbfn.pipeline.ladder.report import _n
+
+            row = f"| {dict(a='A-GSBFN', ae='AE-GSBFN', grid='fixed grid')[m]} | {'on' if c['on'] else 'off'} " \
+                  f"| {c['gamma']:g} | {c['lambda']:g} | {_n(f)} [{_n(f)}, {_n(f)}] (1) |"
+            assert row in md, row
+    rows = [line for line in md.splitlines() if line.startswith("| ")]
+    assert len([r for r in rows if r.endswith(("| no |", "| **yes** |"))]) == 3 * 4
+    assert [r.split(" | ")[0] for r in rows if r.startswith(("| actor trace", "| horizon", "| learner"))] == \
+        ["| actor trace", "| horizon", "| learner", "| learner"]
+    humanoid = [r for r in rows if "/1 [" in r]
+    assert len(humanoid) == 2 * 2
+    on = json.loads((work / "data-small" / "ablation" / "humanoid" / "ae" / "trace-on" / "seed1" / "run.json").read_text())
+    assert on["config"]["humanoid"]["agent"]["actor_trace"] is True and on["summary"]["total_steps"] > 0
