@@ -73,12 +73,12 @@ def test_main_effects_are_paired_differences_with_known_answers():
                                             "n_actor": [1, 1]} for n, v in zip(names, base.values())}
                                     for m in ("a", "ae", "grid")}}
     effects = {e["contrast"]: e for e in main_effects(cfg, rung)}
-    trace = effects["trace-on − trace-off"]
+    trace = effects["on − off"]
     # (5 - 0 and 20 + 10, for each learner and seed): mean 17.5 over 12 pairs
     assert trace["factor"] == "actor trace" and trace["pairs"] == 12 and trace["effect"].value == pytest.approx(17.5)
     # (the pairs in order: per learner, the short horizon's two seeds, then the long one's)
     assert trace["effect"] == mean_interval(np.array([5.0, 5.0, 30.0, 30.0] * 3), seed=0)
-    assert effects["gamma-0-99-lambda-0-9 − gamma-0-9-lambda-0-6"]["effect"].value == pytest.approx((-10 + 15) / 2)
+    assert effects["γ 0.99, λ 0.9 − γ 0.9, λ 0.6"]["effect"].value == pytest.approx((-10 + 15) / 2)
     assert effects["AE-GSBFN − A-GSBFN"]["effect"].value == pytest.approx(1.0)
     assert effects["fixed grid − A-GSBFN"]["effect"].value == pytest.approx(3.0)
     assert effects["AE-GSBFN − A-GSBFN"]["effect"].low == pytest.approx(1.0)  # no spread: a point
@@ -193,8 +193,11 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
             assert row in md, row
     rows = [line for line in md.splitlines() if line.startswith("| ")]
     assert len([r for r in rows if r.endswith(("| no |", "| **yes** |"))]) == 3 * 4
-    assert [r.split(" | ")[0] for r in rows if r.startswith(("| actor trace", "| horizon", "| learner"))] == \
-        ["| actor trace", "| horizon", "| learner", "| learner"]
+    effects = [r.split(" | ")[:2] for r in rows if " − " in r]
+    assert effects == [["| actor trace", "on − off"], ["| horizon", "γ 0.99, λ 0.9 − γ 0.9, λ 0.6"],
+                       ["| learner", "AE-GSBFN − A-GSBFN"], ["| learner", "fixed grid − A-GSBFN"]]
+    # pairs: 3 learners x 2 levels of the other factor x 1 seed; AE − A: 4 cells x 1 seed
+    assert [r.rsplit(" | ", 1)[1] for r in rows if " − " in r] == ["6 |", "6 |", "4 |", "4 |"]
     humanoid = [r for r in rows if "/1 [" in r]
     assert len(humanoid) == 2 * 2
     on = json.loads((work / "data-small" / "ablation" / "humanoid" / "ae" / "trace-on" / "seed1" / "run.json").read_text())

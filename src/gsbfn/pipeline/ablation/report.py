@@ -89,6 +89,8 @@ def main_effects(cfg: dict, rung: dict) -> list[dict]:
     cells = spec.cells(cfg)
     traces = list(dict.fromkeys(c["trace"] for c in cells))
     horizons = list(dict.fromkeys(c["horizon"] for c in cells))
+    label = {**{c["trace"]: "on" if c["on"] else "off" for c in cells},
+             **{c["horizon"]: f"γ {c['gamma']:g}, λ {c['lambda']:g}" for c in cells}}
     name = {(c["trace"], c["horizon"]): c["name"] for c in cells}
     methods = list(rung["methods"])
     flat = {(m, n): v for m, cs in rung["methods"].items() for n, v in cs.items()}
@@ -101,10 +103,10 @@ def main_effects(cfg: dict, rung: dict) -> list[dict]:
             effects.append({"factor": factor, "contrast": contrast, "effect": mean_interval(d, seed=seed), "pairs": len(d)})
 
     if len(traces) > 1:
-        add("actor trace", f"{traces[-1]} − {traces[0]}",
+        add("actor trace", f"{label[traces[-1]]} − {label[traces[0]]}",
             [((m, name[traces[0], h]), (m, name[traces[-1], h])) for m in methods for h in horizons])
     if len(horizons) > 1:
-        add("horizon", f"{horizons[-1]} − {horizons[0]}",
+        add("horizon", f"{label[horizons[-1]]} − {label[horizons[0]]}",
             [((m, name[t, horizons[0]]), (m, name[t, horizons[-1]])) for m in methods for t in traces])
     for other in [m for m in methods if m != "a"] if "a" in methods else []:
         add("learner", f"{METHOD_LABEL[other]} − {METHOD_LABEL['a']}",
@@ -121,7 +123,7 @@ def rung_table(cfg: dict, rung: dict, ladder_rung: dict, margin: float) -> list[
             est = mean_interval(v["final_return"], seed=seed)
             t = cell_learns(ladder_rung, m, v["final_return"], margin, seed)
             L.append(f"| {METHOD_LABEL[m]} | {'on' if c['on'] else 'off'} | {c['gamma']:g} | {c['lambda']:g} "
-                     f"| {_est(est)} ({len(v['final_return'])}) | {_n(float(np.median(v['n_actor'])))} "
+                     f"| {_est(est)} ({len(v['final_return'])}) | {np.median(v['n_actor']):g} "
                      f"| {'**yes**' if t['learns'] else 'no'} |")
     return L
 
@@ -139,7 +141,7 @@ def humanoid_table(humanoid: dict, seed: int) -> list[str]:
             k = sum(v["success"])
             L.append(f"| {METHOD_LABEL[m]} | {name.removeprefix('trace-')} | {success_cell(k, len(v['success']))} "
                      f"| {_est(mean_interval(v['greedy_return'], seed=seed))} "
-                     f"| {_n(float(np.median(v['n_actor'])))} |")
+                     f"| {np.median(v['n_actor']):g} |")
     return L
 
 
@@ -191,7 +193,8 @@ def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str) 
     for rung in gathered["rungs"]:
         lr = by_env[rung["env"]]
         seeds = sorted({s for cs in rung["methods"].values() for v in cs.values() for s in v["seeds"]})
-        L += [f"## {rung['env']} ({rung['dim']}-D, {rung['budget']:,} env steps, seeds {seeds[0]}–{seeds[-1]})", "",
+        which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}"
+        L += [f"## {rung['env']} ({rung['dim']}-D, {rung['budget']:,} env steps, {which})", "",
               *rung_table(cfg, rung, lr, margin), "", "Main effects:", "", *effects_table(main_effects(cfg, rung)), ""]
     if gathered["humanoid"]:
         h = cfg["ablation"]["humanoid"]
