@@ -98,7 +98,7 @@ rule ablation_report:
         table=report(f"{REPORT}/ablation.md", caption="../report/ablation.rst", category="Ablation"),
         figure=report(f"{FIGURES}/ablation.png", caption="../report/ablation.rst", category="Ablation"),
     params:
-        root=f"{DATA}/ablation",
+        root=lambda w, input: str(Path(input.data[0]).parents[3]),  # (data/ablation/{rung}/{method}/{cell}/seed{N})
     log:
         f"{RESULTS}/logs/ablation/report.log",
     conda:

@@ -212,6 +212,8 @@ def smoke(root, tmp_path_factory):
     mujoco, control = _have("mujoco") and _have("imageio"), _have("stable_baselines3") and _have("torch")
     lad = small["ladder"]
     lad["rungs"] = [r for r in lad["rungs"] if r.get("extra") != "mujoco" or mujoco]
+    # (the ablation's rungs are the ladder's: the configuration refuses any other)
+    small["ablation"]["rungs"] = [r for r in small["ablation"]["rungs"] if r["env"] in {x["env"] for x in lad["rungs"]}]
     if not control:
         lad["ppo_seeds"] = 0
     print(f"smoke ladder: MuJoCo rungs {'on' if mujoco else 'off (no mujoco extra)'}, "
