@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import snakemake
+from conftest import ROOT, snakemake
 from gsbfn.core import config as C
 from gsbfn.core.stats import mean_interval
 from gsbfn.pipeline.ablation import spec as S
@@ -202,3 +202,20 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
     assert len(humanoid) == 2 * 2
     on = json.loads((work / "data-small" / "ablation" / "humanoid" / "ae" / "trace-on" / "seed1" / "run.json").read_text())
     assert on["config"]["humanoid"]["agent"]["actor_trace"] is True and on["summary"]["total_steps"] > 0
+
+
+@pytest.mark.slow  # (the tiny ablation's runs, then its page again from data/ alone)
+def test_a_fresh_clone_rebuilds_the_page_from_data_byte_identically_without_training(tiny, tmp_path):
+    import shutil
+
+    work, _ = tiny
+    clone = tmp_path / "clone"
+    shutil.copytree(work, clone, ignore=shutil.ignore_patterns("results-small", "paper_report-small", "figures-small",
+                                                                ".snakemake"))
+    targets = ["paper_report-small/ablation.md", "figures-small/ablation.png"]
+    proc = snakemake(ROOT, clone, "-j2", *targets, "--configfile", str(clone / "tiny.yaml"))
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-3000:]
+    assert "ablation_train" not in out and "ablation_humanoid_train" not in out and "rule train" not in out
+    for t in targets:
+        assert (clone / t).read_bytes() == (work / t).read_bytes(), t
