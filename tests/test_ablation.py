@@ -13,6 +13,7 @@ from gsbfn.core import config as C
 from gsbfn.core.stats import mean_interval
 from gsbfn.pipeline.ablation import spec as S
 from gsbfn.pipeline.ablation.report import main_effects
+from gsbfn.pipeline.ladder.report import _n
 
 
 def _chosen():
@@ -82,6 +83,21 @@ def test_main_effects_are_paired_differences_with_known_answers():
     assert effects["AE-GSBFN − A-GSBFN"]["effect"].value == pytest.approx(1.0)
     assert effects["fixed grid − A-GSBFN"]["effect"].value == pytest.approx(3.0)
     assert effects["AE-GSBFN − A-GSBFN"]["effect"].low == pytest.approx(1.0)  # no spread: a point
+
+
+def test_the_cost_is_estimated_from_the_runs_it_repeats(tmp_path):
+    cfg = C.resolve({"ablation": {"rungs": [{"env": "Pendulum-v1", "seeds": 2}], "humanoid": {"seeds": 3, "methods": ["ae"]}}})
+    for where, walls in (("ladder/Pendulum-v1/a", [10.0, 30.0]), ("ladder/Pendulum-v1/ae", [40.0]),
+                         ("humanoid/ae", [100.0, 200.0])):
+        for i, w in enumerate(walls):
+            (tmp_path / where / f"seed{i + 1}").mkdir(parents=True)
+            (tmp_path / where / f"seed{i + 1}" / "run.json").write_text(json.dumps({"wall_time_s": w}))
+    est = S.cost_estimate(cfg, tmp_path / "ladder", tmp_path / "humanoid")
+    rows = {(r["where"], r["method"]): (r["runs"], r["seconds"]) for r in est["rows"]}
+    # 4 cells x 2 seeds on the rung; 2 trace levels x 3 seeds on the humanoid; no grid run in data: unmeasured
+    assert rows == {("Pendulum-v1", "a"): (8, 8 * 20.0), ("Pendulum-v1", "ae"): (8, 8 * 40.0),
+                    ("Pendulum-v1", "grid"): (8, None), ("humanoid", "ae"): (6, 6 * 150.0)}
+    assert est["seconds"] == 160 + 320 + 900 and est["unmeasured"] == ["Pendulum-v1/grid"]
 
 
 @pytest.mark.parametrize("raw,match", [
@@ -186,8 +202,6 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
             assert learner["agent"]["noise"] == chosen["agent"]["noise"]
             assert learner["network"]["T_erase"] == chosen["network"]["T_erase"]
             f = run["summary"]["eval_return"]
-            from gsbfn.pipeline.ladder.report import _n
-
             row = f"| {dict(a='A-GSBFN', ae='AE-GSBFN', grid='fixed grid')[m]} | {'on' if c['on'] else 'off'} " \
                   f"| {c['gamma']:g} | {c['lambda']:g} | {_n(f)} [{_n(f)}, {_n(f)}] (1) |"
             assert row in md, row
@@ -195,13 +209,21 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
     assert len([r for r in rows if r.endswith(("| no |", "| **yes** |"))]) == 3 * 4
     effects = [r.split(" | ")[:2] for r in rows if " − " in r]
     assert effects == [["| actor trace", "on − off"], ["| horizon", "γ 0.99, λ 0.9 − γ 0.9, λ 0.6"],
-                       ["| learner", "AE-GSBFN − A-GSBFN"], ["| learner", "fixed grid − A-GSBFN"]]
-    # pairs: 3 learners x 2 levels of the other factor x 1 seed; AE − A: 4 cells x 1 seed
-    assert [r.rsplit(" | ", 1)[1] for r in rows if " − " in r] == ["6 |", "6 |", "4 |", "4 |"]
+                       ["| learner", "AE-GSBFN − A-GSBFN"], ["| learner", "fixed grid − A-GSBFN"],
+                       ["| actor trace", "on − off"]]  # (the last: the humanoid's)
+    # pairs: 3 learners x 2 levels of the other factor x 1 seed; AE − A: 4 cells x 1 seed; the humanoid: 2 x 1
+    assert [r.rsplit(" | ", 1)[1] for r in rows if " − " in r] == ["6 |", "6 |", "4 |", "4 |", "2 |"]
     humanoid = [r for r in rows if "/1 [" in r]
     assert len(humanoid) == 2 * 2
-    on = json.loads((work / "data-small" / "ablation" / "humanoid" / "ae" / "trace-on" / "seed1" / "run.json").read_text())
-    assert on["config"]["humanoid"]["agent"]["actor_trace"] is True and on["summary"]["total_steps"] > 0
+    greedy = {}
+    for m in ("a", "ae"):
+        for t in ("trace-off", "trace-on"):
+            run = json.loads((work / "data-small" / "ablation" / "humanoid" / m / t / "seed1" / "run.json").read_text())
+            assert run["config"]["humanoid"]["agent"].get("actor_trace") is (True if t == "trace-on" else None)
+            assert run["config"]["humanoid"]["trials"] == cfg["humanoid"]["trials"] and run["seed"] == 1
+            greedy[m, t] = run["summary"]["greedy_return"]
+    effect = np.mean([greedy[m, "trace-on"] - greedy[m, "trace-off"] for m in ("a", "ae")])
+    assert [r for r in rows if " − " in r][-1].startswith(f"| actor trace | on − off | {_n(effect)} [")
 
 
 @pytest.mark.slow  # (the tiny ablation's runs, then its page again from data/ alone)

@@ -73,11 +73,11 @@ def cell_learns(ladder_rung: dict, method: str, final_return: list, margin: floa
     return learns(rung, method, margin, seed=seed)
 
 
-def _paired(cells: dict, pairs: list[tuple[str, str]]) -> np.ndarray:
-    """Differences b − a of the same seed over the (a, b) pairs of cells: shape (pairs x seeds,)."""
+def _paired(cells: dict, pairs: list[tuple[str, str]], key: str = "final_return") -> np.ndarray:
+    """Differences b − a of `key` of the same seed over the (a, b) pairs of cells: shape (pairs x seeds,)."""
     out = []
     for a, b in pairs:
-        ra, rb = dict(zip(cells[a]["seeds"], cells[a]["final_return"])), dict(zip(cells[b]["seeds"], cells[b]["final_return"]))
+        ra, rb = dict(zip(cells[a]["seeds"], cells[a][key])), dict(zip(cells[b]["seeds"], cells[b][key]))
         out += [rb[s] - ra[s] for s in ra if s in rb]
     return np.asarray(out, dtype=float)
 
@@ -114,6 +114,18 @@ def main_effects(cfg: dict, rung: dict) -> list[dict]:
     return effects
 
 
+def humanoid_effects(cfg: dict, humanoid: dict, seed: int) -> list[dict]:
+    """The actor trace's main effect on the humanoid's greedy return: as main_effects, over methods and seeds."""
+    levels = spec.trace_levels(cfg)
+    if len(levels) < 2:
+        return []
+    flat = {(m, n): v for m, cs in humanoid.items() for n, v in cs.items()}
+    d = _paired(flat, [((m, levels[0]["name"]), (m, levels[-1]["name"])) for m in humanoid], key="greedy_return")
+    label = {True: "on", False: "off"}
+    return [{"factor": "actor trace", "contrast": f"{label[levels[-1]['on']]} − {label[levels[0]['on']]}",
+             "effect": mean_interval(d, seed=seed), "pairs": len(d)}] if len(d) else []
+
+
 def rung_table(cfg: dict, rung: dict, ladder_rung: dict, margin: float) -> list[str]:
     L = ["| learner | actor trace | γ | λ | final return (runs) | actor units (median) | learns |", "|---" * 7 + "|"]
     seed = rung["index"]
@@ -128,8 +140,8 @@ def rung_table(cfg: dict, rung: dict, ladder_rung: dict, margin: float) -> list[
     return L
 
 
-def effects_table(effects: list[dict]) -> list[str]:
-    L = ["| factor | contrast | mean difference of final return | paired runs |", "|---" * 4 + "|"]
+def effects_table(effects: list[dict], what: str = "final return") -> list[str]:
+    L = [f"| factor | contrast | mean difference of {what} | paired runs |", "|---" * 4 + "|"]
     L += [f"| {e['factor']} | {e['contrast']} | {_est(e['effect'])} | {e['pairs']} |" for e in effects]
     return L
 
@@ -145,25 +157,41 @@ def humanoid_table(humanoid: dict, seed: int) -> list[str]:
     return L
 
 
+def _points(ax, groups: list[list], methods: list[str], seed: int) -> None:
+    """Each method's mean with its 95 % interval at x = 0, 1, ... (groups[j][i]: method j's values at x = i)."""
+    for j, (m, values) in enumerate(zip(methods, groups)):
+        x = np.arange(len(values)) + (j - (len(methods) - 1) / 2) * 0.15
+        est = [mean_interval(v, seed=seed) for v in values]
+        err = np.array([[e.value - e.low for e in est], [e.high - e.value for e in est]])
+        st = METHOD_STYLE[m]
+        ax.errorbar(x, [e.value for e in est], yerr=err, fmt="o", color=st["color"], label=st["label"], capsize=2,
+                    markersize=4)
+
+
 def plot(cfg: dict, gathered: dict, out_png: Path) -> None:
-    """One panel per rung: each learner's mean final return per cell, with its 95 % interval."""
-    rungs = gathered["rungs"]
-    cells = spec.cells(cfg)
-    fig, axes = plt.subplots(1, len(rungs), figsize=(3.6 * len(rungs), 3.2), squeeze=False)
+    """One panel per rung (each learner's mean final return per cell, with its 95 % interval) and
+    one for the humanoid (the greedy return per level of the actor trace)."""
+    rungs, humanoid = gathered["rungs"], gathered["humanoid"]
+    cells, levels = spec.cells(cfg), spec.trace_levels(cfg)
+    panels = len(rungs) + bool(humanoid)
+    fig, axes = plt.subplots(1, panels, figsize=(3.6 * panels, 3.2), squeeze=False)
     for ax, rung in zip(axes[0], rungs):
         methods = list(rung["methods"])
-        for j, m in enumerate(methods):
-            x = np.arange(len(cells)) + (j - (len(methods) - 1) / 2) * 0.15
-            est = [mean_interval(rung["methods"][m][c["name"]]["final_return"], seed=rung["index"]) for c in cells]
-            y = np.array([e.value for e in est])
-            err = np.array([[e.value - e.low for e in est], [e.high - e.value for e in est]])
-            st = METHOD_STYLE[m]
-            ax.errorbar(x, y, yerr=err, fmt="o", color=st["color"], label=st["label"], capsize=2, markersize=4)
+        _points(ax, [[rung["methods"][m][c["name"]]["final_return"] for c in cells] for m in methods], methods,
+                rung["index"])
         ax.set_xticks(np.arange(len(cells)))
         ax.set_xticklabels([f"{'trace' if c['on'] else 'Eq. 4'}\nγ {c['gamma']:g}, λ {c['lambda']:g}" for c in cells],
                            fontsize=7)
         ax.set_title(f"{rung['env']} ({rung['dim']}-D)")
         ax.set_ylabel("final return")
+    if humanoid:
+        ax = axes[0][-1]
+        methods = list(humanoid)
+        _points(ax, [[humanoid[m][t["name"]]["greedy_return"] for t in levels] for m in methods], methods, len(rungs))
+        ax.set_xticks(np.arange(len(levels)))
+        ax.set_xticklabels(["trace" if t["on"] else "Eq. 4" for t in levels], fontsize=7)
+        ax.set_title(f"humanoid ({cfg['ablation']['humanoid']['reading']})")
+        ax.set_ylabel("greedy return")
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()
     save(fig, out_png)
@@ -201,7 +229,8 @@ def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str) 
         L += [f"## The humanoid (reading `{h['reading']}`, the paper's protocol)", "",
               "The reading's own γ and λ (a horizon of the rungs' kind would change the reading); a stand-up is the "
               "main report's success test; the greedy return is the noise-free rollout's after training.", "",
-              *humanoid_table(gathered["humanoid"], seed=len(gathered["rungs"])), ""]
+              *humanoid_table(gathered["humanoid"], seed=len(gathered["rungs"])), "", "Main effect:", "",
+              *effects_table(humanoid_effects(cfg, gathered["humanoid"], len(gathered["rungs"])), "greedy return"), ""]
     return "\n".join(L)
 
 
