@@ -785,7 +785,9 @@ properties:
         default:
           - {learner: ppo, reading: main, seeds: 3}
           - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
-          - {learner: ars, reading: rate-gl-s-dmax, seeds: 2}
+          - {learner: ars, reading: rate-gl-s-dmax, seeds: 4}
+          - {learner: ars, reading: main, seeds: 1}
+          - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
           - {learner: cma, reading: main, seeds: 1}
           - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
   ladder:
