@@ -78,6 +78,8 @@ def _member(model, name: str) -> bytes:
 
 
 def test_sb3_evaluate_policy_runs_on_the_model_and_sees_its_actions():
+    # Stable-Baselines3 comes with the ladder's extras: .ci/run runs this file again with them
+    pytest.importorskip("stable_baselines3", reason="SB3's evaluate_policy needs requirements/ladder.txt")
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.vec_env import DummyVecEnv
 

@@ -8,6 +8,8 @@ import re
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "tutorial.md"
 
@@ -36,6 +38,8 @@ def run_tutorial(where: Path, budget: int | None = None) -> dict:
 
 
 def test_the_tutorial_runs_and_its_loaded_model_is_the_saved_one(tmp_path):
+    # the tutorial evaluates with Stable-Baselines3, one of the ladder's extras: .ci/run runs this file with them
+    pytest.importorskip("stable_baselines3", reason="the tutorial needs requirements/ladder.txt (Stable-Baselines3)")
     import numpy as np
 
     ns = run_tutorial(tmp_path, budget=1000)
