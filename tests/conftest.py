@@ -36,6 +36,35 @@ def snakemake(root, workdir, *args, timeout=900, env=None):
 
 
 # pytest-xdist's groups (`--dist loadgroup`, pyproject's addopts), in the order they are handed out.
+AE_FAST = {"eps_max": 1.5, "T_erase": 20, "T_add": 10}  # eliminations within a trial, several per step
+
+
+def maze_learner(method="ae", wall="stop", rule="most_active", seed=1, reset_eps=True, max_steps=600, agent=None, **net):
+    """A maze task, its agent (arrays of 8 rows growing by 8 unless net says otherwise) and its noise,
+    for the tests that drive the learner step by step; agent: more keys of maze.agent."""
+    import numpy as np
+
+    from gsbfn.core import config as C
+    from gsbfn.run.spec import run_spec
+    from gsbfn.run.trial import NoiseSource, make_agent, make_task
+
+    net = {"elimination_rule": rule, "initial_capacity": 8, "growth_block": 8, **net}
+    if method == "ae":
+        net = {**AE_FAST, **net}
+    cfg = C.resolve({"maze": {"env": {"wall_contact": wall, "max_steps": max_steps}, "network": net,
+                              "agent": {"reset_activation_trace": reset_eps, **(agent or {})}}})
+    spec = run_spec(cfg, "maze", method, seed)
+    tk = make_task(spec)
+    learner = make_agent(spec, 2)
+    noise = NoiseSource(spec.noise, tk.env.max_episode_steps, learner.k, np.random.default_rng(seed))
+    return tk, learner, noise
+
+
+def discrete(events):
+    """An event without its centre: (step, network, kind, unit id, detail)."""
+    return [(t, net, kind, uid, detail) for t, net, kind, uid, _, detail in events]
+
+
 FIRST = ("small_run", "slurm")
 
 

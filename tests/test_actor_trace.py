@@ -19,6 +19,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
+from conftest import discrete, maze_learner
 from gsbfn.core import config as C
 from gsbfn.learner.agent import ActorCritic, AgentParams
 from gsbfn.learner.compiled import session as KS
@@ -30,19 +31,11 @@ from gsbfn.run.trial import NoiseSource, make_agent, make_task, run_trial
 from gsbfn.tasks.maze import compiled as MC
 
 SAME = ("trials.csv", "network.npz", "motions.npz")
-AE_FAST = {"eps_max": 1.5, "T_erase": 20, "T_add": 10}  # eliminations within a trial (as test_kernels.py)
 TOL = 1e-6
 
 
 def maze(method="ae", seed=1, max_steps=150, trace=True, **agent):
-    net = {"initial_capacity": 8, "growth_block": 8, **(AE_FAST if method == "ae" else {})}
-    cfg = C.resolve({"maze": {"env": {"max_steps": max_steps}, "network": net,
-                              "agent": {"actor_trace": trace, **agent}}})
-    spec = RS.run_spec(cfg, "maze", method, seed)
-    tk = make_task(spec)
-    agent = make_agent(spec, 2)
-    noise = NoiseSource(spec.noise, tk.env.max_episode_steps, agent.k, np.random.default_rng(seed))
-    return tk, agent, noise
+    return maze_learner(method, seed=seed, max_steps=max_steps, agent={"actor_trace": trace, **agent})
 
 
 def net_params(**kw):
@@ -53,10 +46,6 @@ def net_params(**kw):
 
 def close(x, want, tol=TOL):
     return np.all(np.abs(np.asarray(x) - want) <= tol * np.maximum(1.0, np.abs(want)))
-
-
-def discrete(events):
-    return [(t, net, kind, uid, detail) for t, net, kind, uid, _, detail in events]
 
 
 # ---------------------------------------------------------------------- off: as before
@@ -252,33 +241,6 @@ def test_the_step_learner_with_the_trace_agrees_with_the_reference_on_a_gym_task
 
 
 # ---------------------------------------------------------------------- resume
-@pytest.mark.parametrize("backend", ["numba", "numba-full"])
-def test_an_interrupted_compiled_maze_trial_with_the_trace_is_bit_identical(backend):
-    """Stopped at random steps and called again (the active rows rebuilt from e, eps and z) and
-    grown from 8 rows, the compiled trial equals an uninterrupted one bit for bit."""
-    t1, whole, noise1 = maze("a", max_steps=600)
-    t2, parts, noise2 = maze("a", max_steps=600)
-    whole.actor.reserve(512)
-    whole.critic.reserve(512)
-    rng = np.random.default_rng(3)
-    for trial in range(1, 5):
-        z = noise1.trial()
-        noise2.trial()
-        r = MC.run_maze_trial(t1, whole, z, True, trial=trial, backend=backend)
-        ses = MC.maze_session(t2.env, parts, backend)
-        s, _ = t2.env.reset()
-        parts.actor.reset_trial_traces(True)
-        parts.critic.reset_trial_traces(True)
-        ses.start(s)
-        steps = 0
-        while not ses.done:
-            steps, _ = ses.run(z, True, trial, t_stop=steps + int(rng.integers(1, 40)))
-        assert steps == r.steps and np.array_equal(ses.path[: steps + 1], r.path)
-        da, db = whole.state_dict(), parts.state_dict()
-        assert all(np.array_equal(da[k], db[k]) for k in da)
-    assert len(parts.actor.c) < 512 and np.abs(whole.actor.z[: whole.actor.n]).max() > 0.1
-
-
 def test_a_resumed_maze_run_with_the_trace_equals_an_unbroken_one(tmp_path):
     cfg = C.resolve({"maze": {"trials": 30, "checkpoint_every": 7, "agent": {"actor_trace": True, "actor_lambda": 0.9}}})
     short = C.resolve({**cfg, "maze": {**cfg["maze"], "trials": 18}})

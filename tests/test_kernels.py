@@ -24,6 +24,8 @@ import numpy as np
 import pytest
 from numba import njit
 
+from conftest import discrete
+from conftest import maze_learner as make
 from gsbfn.core import config as C
 from gsbfn.core.errors import NumericalFault
 from gsbfn.learner.compiled import arrays as KA
@@ -35,27 +37,6 @@ from gsbfn.run.spec import run_spec
 from gsbfn.run.trial import NoiseSource, make_agent, make_task, run_trial, run_trial_compiled, trial_runner
 from gsbfn.tasks.maze import ContinuousMaze, all_walls
 from gsbfn.tasks.maze import compiled as MC
-
-AE_FAST = {"eps_max": 1.5, "T_erase": 20, "T_add": 10}  # eliminations within a trial, several per step
-
-
-def make(method="ae", wall="stop", rule="most_active", seed=1, reset_eps=True, max_steps=600, **net):
-    net = {"elimination_rule": rule, "initial_capacity": 8, "growth_block": 8, **net}
-    if method == "ae":
-        net = {**AE_FAST, **net}
-    cfg = C.resolve({"maze": {"env": {"wall_contact": wall, "max_steps": max_steps}, "network": net,
-                              "agent": {"reset_activation_trace": reset_eps}}})
-    spec = run_spec(cfg, "maze", method, seed)
-    tk = make_task(spec)
-    agent = make_agent(spec, 2)
-    noise = NoiseSource(spec.noise, tk.env.max_episode_steps, agent.k, np.random.default_rng(seed))
-    return tk, agent, noise
-
-
-def discrete(events):
-    """An event without its centre: (step, network, kind, unit id, detail)."""
-    return [(t, net, kind, uid, detail) for t, net, kind, uid, _, detail in events]
-
 
 def assert_same_state(a, b):
     da, db = a.state_dict(), b.state_dict()
@@ -197,12 +178,15 @@ def test_trials_agree_with_the_reference(method, wall, rule, reset_eps, backend)
 
 
 @pytest.mark.parametrize("backend", ["numba", "numba-full"])
-@pytest.mark.parametrize("method,rule,reset_eps", [("a", "most_active", True), ("ae", "most_active", True),
-                                                   ("ae", "all", True), ("ae", "all", False)])
-def test_interrupted_grown_runs_are_bit_identical(method, rule, reset_eps, backend):
-    """Resuming after a stop, growing the arrays and the grid between calls: no difference at all."""
-    t1, whole, noise1 = make(method, rule=rule, reset_eps=reset_eps, initial_capacity=512, growth_block=512)
-    t2, parts, noise2 = make(method, rule=rule, reset_eps=reset_eps, initial_capacity=8, growth_block=8)
+@pytest.mark.parametrize("method,rule,reset_eps,agent", [("a", "most_active", True, {}), ("ae", "most_active", True, {}),
+                                                         ("ae", "all", True, {}), ("ae", "all", False, {}),
+                                                         ("a", "most_active", True, {"actor_trace": True}),
+                                                         ("ae", "most_active", True, {"actor_trace": True})])
+def test_interrupted_grown_runs_are_bit_identical(method, rule, reset_eps, agent, backend):
+    """Resuming after a stop (the active rows rebuilt from e, eps and the actor trace z), growing the
+    arrays and the grid between calls: no difference at all."""
+    t1, whole, noise1 = make(method, rule=rule, reset_eps=reset_eps, agent=agent, initial_capacity=512, growth_block=512)
+    t2, parts, noise2 = make(method, rule=rule, reset_eps=reset_eps, agent=agent, initial_capacity=8, growth_block=8)
     rng = np.random.default_rng(3)
     for trial in range(1, 9):
         z = noise1.trial()
@@ -229,6 +213,8 @@ def test_interrupted_grown_runs_are_bit_identical(method, rule, reset_eps, backe
             assert np.array_equal(count, index.count)
             assert all(np.array_equal(rows[c, :k], index.cell_rows[c, :k]) for c, k in enumerate(count))
     assert len(whole.actor.c) == 512 and len(parts.actor.c) < 512
+    if agent:  # the trace was at work, not all zeros
+        assert np.abs(whole.actor.z[: whole.actor.n]).max() > 0.1
 
 
 @pytest.mark.parametrize("method,reset_eps", [("a", True), ("ae", True), ("ae", False)])

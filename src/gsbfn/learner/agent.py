@@ -1,7 +1,8 @@
 """Actor-critic with Gaussian softmax basis networks (Sec. 2 of the paper, Eqs. 1-7).
 
-The actor and the critic each own a basis network (network.py: BasisNetwork) and allocate (and, for AE-GSBFN, eliminate)
-units on their own. The agent sees plain state vectors and rewards; it knows nothing of the task.
+The actor and the critic each own a basis network (network.py: BasisNetwork) and allocate (and,
+for AE-GSBFN, eliminate) units on their own. The agent sees plain state vectors and rewards; it
+knows nothing of the task.
 One control step is `act(s, noise)` followed by `learn(s, r, s_next, terminated)`.
 """
 

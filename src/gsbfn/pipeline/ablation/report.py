@@ -18,7 +18,7 @@ from ...core.stats import mean_interval
 from ..data import made_by
 from ..figures.common import METHOD_STYLE, plt, save
 from ..kit import METHOD_LABEL, duration, success_cell, write_page
-from ..ladder.report import _est, _n, learns
+from ..ladder.report import _est, learns
 from ..ladder.summary import _check_selected
 from . import spec
 
