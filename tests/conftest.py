@@ -97,11 +97,50 @@ def _shared_dir(tmp_path_factory) -> Path:
     return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
 
 
+def _small_run_key(root) -> str:
+    """What the small run's outputs depend on: every file of the checkout that git would see
+    (tracked or new, as they are on disk), the interpreter, the installed versions of the locked
+    run-time packages and the CPU (its results are bit for bit the same on one machine only)."""
+    import hashlib
+    import platform
+    import subprocess
+    from importlib.metadata import PackageNotFoundError, version
+
+    h = hashlib.sha256()
+    files = subprocess.run(["git", "-C", str(root), "ls-files", "-co", "--exclude-standard", "-z"],
+                           capture_output=True, check=True).stdout.decode().split("\0")
+    for f in sorted(f for f in files if f and (root / f).is_file()):
+        h.update(f.encode() + b"\0" + (root / f).read_bytes() + b"\0")
+    h.update(sys.version.encode() + platform.machine().encode())
+    for line in (root / "requirements" / "run.txt").read_text().splitlines():
+        if "==" in line and not line.startswith(" "):
+            name = line.split("==")[0]
+            try:
+                h.update(f"{name}=={version(name)}".encode())
+            except PackageNotFoundError:
+                h.update(f"{name} absent".encode())
+    cpu = Path("/proc/cpuinfo")
+    if cpu.exists():
+        h.update("".join(l for l in cpu.read_text().splitlines(True)[:30]
+                         if l.startswith(("model name", "flags"))).encode())
+    return h.hexdigest()[:20]
+
+
+def _cached_small_run(config, root) -> Path | None:
+    """Where a finished small run's copy is kept between test sessions (pytest's cache folder),
+    under the key of what it was made from: the slow tier (`pytest -m slow`, which only reads the
+    copy) finds the one the fast tier made from the same checkout on the same machine. None without
+    pytest's cache (`-p no:cacheprovider`)."""
+    cache = getattr(config, "cache", None)
+    return cache.mkdir("small-run") / _small_run_key(root) if cache is not None else None
+
+
 @pytest.fixture(scope="session")
-def _small_run_made(root, tmp_path_factory):
+def _small_run_made(root, tmp_path_factory, pytestconfig):
     """`snakemake -j2 --configfile configs/small.yaml` with the local executor, made once per test
     session whichever worker asks first (the others wait on a lock), and a copy of what it made
-    (without .snakemake/), taken before any test ran Snakemake in the run's directory again."""
+    (without .snakemake/), taken before any test ran Snakemake in the run's directory again; the
+    copy is also kept in pytest's cache (_cached_small_run)."""
     import fcntl
     import shutil
 
@@ -110,8 +149,8 @@ def _small_run_made(root, tmp_path_factory):
     with open(shared / "small-run.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # (released when the file is closed)
         assert not failed.exists(), failed.read_text()
-        if not copy.exists():
-            work.mkdir(exist_ok=True)
+        if not work.exists():
+            work.mkdir()
             try:
                 # (about 2 minutes on 2 idle cores; the time-out leaves room for a machine loaded many times over)
                 proc = snakemake(root, work, "-j2", "--configfile", str(root / "configs" / "small.yaml"),
@@ -122,10 +161,26 @@ def _small_run_made(root, tmp_path_factory):
             if proc.returncode != 0:
                 failed.write_text(f"the small run failed (in another worker): {proc.stderr[-3000:]}")
             assert proc.returncode == 0, proc.stderr[-3000:]
-            partial = shared / "small-run-copy.partial"
-            shutil.copytree(work, partial, ignore=shutil.ignore_patterns(".snakemake"))
-            partial.rename(copy)
+            if not copy.exists():  # (else the cache's, of the same checkout: the same bytes)
+                partial = shared / "small-run-copy.partial"
+                shutil.copytree(work, partial, ignore=shutil.ignore_patterns(".snakemake"))
+                partial.rename(copy)
+                _keep(pytestconfig, root, copy)
     return work, copy
+
+
+def _keep(config, root, copy: Path) -> None:
+    """The copy into pytest's cache under its key, replacing any other key's (written whole, then renamed)."""
+    import shutil
+
+    kept = _cached_small_run(config, root)
+    if kept is None:
+        return
+    for old in kept.parent.iterdir():
+        shutil.rmtree(old, ignore_errors=True)
+    partial = kept.parent / (kept.name + ".partial")
+    shutil.copytree(copy, partial)
+    partial.rename(kept)
 
 
 @pytest.fixture(scope="session")
@@ -136,8 +191,22 @@ def small_run(_small_run_made):
 
 
 @pytest.fixture(scope="session")
-def small_run_copy(_small_run_made):
+def small_run_copy(root, tmp_path_factory, pytestconfig, request):
     """The copy of the small run's outputs, for the tests that only read them (the rebuilds from its
     data, SLURM's comparison, the killed workflow's): they may run on any worker, beside the tests
-    that rerun Snakemake in the run's own directory."""
-    return _small_run_made[1]
+    that rerun Snakemake in the run's own directory. A session that needs only the copy (the slow
+    tier) takes the one pytest's cache holds for this very checkout and machine, if any, instead of
+    running the small pipeline again."""
+    import fcntl
+    import shutil
+
+    shared = _shared_dir(tmp_path_factory)
+    with open(shared / "small-run.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        copy, kept = shared / "small-run-copy", _cached_small_run(pytestconfig, root)
+        if not copy.exists() and kept is not None and kept.is_dir():
+            shutil.copytree(kept, shared / "small-run-copy.partial")
+            (shared / "small-run-copy.partial").rename(copy)
+        if copy.exists():
+            return copy
+    return request.getfixturevalue("_small_run_made")[1]

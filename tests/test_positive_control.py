@@ -329,14 +329,16 @@ def test_readings_and_discount():
     assert S.discount(cfg, "ppo-default-gamma") == (0.99, "positive_control.readings[ppo-default-gamma].gamma")
     assert S.discount(cfg, "ppo-default-gamma", "sac")[0] == 0.99 and S.discount(cfg, "per-second", "ars") == (
         1.0, S.UNDISCOUNTED)  # ARS: the undiscounted return, whatever the reading
-    assert S.run_spec(cfg, "main", 1, "ars")["ars"] == S.hyper_parameters(cfg, "ars")
+    assert S.run_spec(cfg, "main", 1, "ars").params == S.hyper_parameters(cfg, "ars")
     spec = S.run_spec(cfg, "per-second", 4)
-    assert spec["seed"] == 4 and spec["humanoid"]["agent"] == {"gamma": 0.9, "gamma_per": "second"}
+    assert spec.seed == 4 and spec.humanoid["agent"] == {"gamma": 0.9, "gamma_per": "second"}
+    assert spec.gamma == pytest.approx(0.9 ** 0.01) and spec.as_dict()["humanoid"] == {
+        "env": cfg["humanoid"]["env"], "agent": {"gamma": 0.9, "gamma_per": "second"}}
     # a reading's runs depend on its own entry only, not on the seed count or the other readings
     rc = S.run_config(cfg, "per-second")
     assert [r["name"] for r in rc["positive_control"]["readings"]] == ["per-second"]
     assert "seeds" not in rc["positive_control"]
-    assert S.run_spec(C.resolve(rc), "per-second", 4) == spec
+    assert S.run_spec(C.resolve(rc), "per-second", 4).as_dict() == spec.as_dict()
     # PPO's discount set as a number for every reading
     cfg2 = C.resolve({"positive_control": {"gamma": 0.99}})
     assert S.discount(cfg2, "main") == (0.99, "positive_control.gamma")

@@ -146,25 +146,31 @@ def test_a_job_killed_at_its_time_limit_resumes_from_its_checkpoint(root, cluste
                                    "maze": {"trials": 3000, "backend": "numpy", "checkpoint_every": 20}}))
     target = "r/maze/ae/seed1/run.json"
     profile = ["--profile", str(root / "profiles" / "slurm"), *QUICK_POLL]
-    since = _now(cluster)
-    proc = snakemake(root, tmp_path, target, *profile, "--set-resources", "train:runtime=1", "--configfile",
-                     str(cfg), env=cluster, timeout=2400)
-    assert proc.returncode != 0
-    killed = [j for j in sacct_jobs(cluster, since) if j["rule"] == "train"]
-    assert [j["state"] for j in killed] == ["TIMEOUT"], killed
-    assert (tmp_path / "r" / "maze" / "ae" / "seed1" / "checkpoint.pkl").exists()
-    assert not (tmp_path / target).exists()
-    # The uninterrupted run, with the configuration the workflow wrote, beside the resumed one (the
-    # cluster's job takes one core of the two).
+    # The uninterrupted run, with the configuration the workflow writes (a local rule), beside the
+    # killed and the resumed job from the start (the cluster's job takes one core of the two).
+    made = snakemake(root, tmp_path, "r/maze/config.yaml", "-j1", "--configfile", str(cfg))
+    assert made.returncode == 0, (made.stdout + made.stderr)[-3000:]
     ref = tmp_path / "uninterrupted"
     uninterrupted = subprocess.Popen(gsbfn_cmd() + ["train", "--task", "maze", "--method", "ae", "--seed", "1",
                                                     "--config", str(tmp_path / "r" / "maze" / "config.yaml"),
                                                     "--out", str(ref), "--quiet", "--no-record"],
                                      env=subprocess_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    proc = snakemake(root, tmp_path, target, *profile, "--configfile", str(cfg), env=cluster, timeout=2400)
-    _, err = uninterrupted.communicate(timeout=1200)
-    assert uninterrupted.returncode == 0, err[-3000:]
-    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
+    try:
+        since = _now(cluster)
+        proc = snakemake(root, tmp_path, target, *profile, "--set-resources", "train:runtime=1", "--configfile",
+                         str(cfg), env=cluster, timeout=2400)
+        assert proc.returncode != 0
+        killed = [j for j in sacct_jobs(cluster, since) if j["rule"] == "train"]
+        assert [j["state"] for j in killed] == ["TIMEOUT"], killed
+        assert (tmp_path / "r" / "maze" / "ae" / "seed1" / "checkpoint.pkl").exists()
+        assert not (tmp_path / target).exists()
+        proc = snakemake(root, tmp_path, target, *profile, "--configfile", str(cfg), env=cluster, timeout=2400)
+        _, err = uninterrupted.communicate(timeout=1200)
+        assert uninterrupted.returncode == 0, err[-3000:]
+        assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
+    finally:  # (a failed check leaves no run behind)
+        if uninterrupted.poll() is None:
+            uninterrupted.kill()
     run = json.loads((tmp_path / target).read_text())
     assert run["resumed_from_trial"] and run["resumed_from_trial"] % 20 == 0
     for f in SAME:

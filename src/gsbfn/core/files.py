@@ -88,6 +88,17 @@ def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
     return buf.getvalue()
 
 
+def rows_csv_bytes(rows: list[dict], columns) -> bytes:
+    """A run's rows as CSV (trials.csv, episodes.csv): a header of `columns`, floats written with
+    repr, so that a reread row is the same number."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue().encode()
+
+
 def read_trials_csv(path: str | Path) -> dict[str, np.ndarray]:
     """trials.csv (or episodes.csv) as columns; read gzipped where the file is (or only its .gz
     twin exists: the committed data's form)."""

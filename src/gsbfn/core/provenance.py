@@ -96,6 +96,11 @@ def numba_target() -> dict:
     return {"cpu_name": name, "cpu_features": features, **{k: os.environ.get(k) for k in NUMBA_CPU_ENV}}
 
 
+def cpu_label() -> str:
+    """The CPU model and core count, one line (the control runs' run.json `machine`)."""
+    return f"{cpu_model()}, {os.cpu_count()} cores"
+
+
 def machine() -> dict:
     """Where a run ran: the CPU and the SIMD levels of numpy, its OpenBLAS and numba."""
     return {"cpu": cpu_model(), "arch": platform.machine(), "numpy_simd": numpy_simd(),

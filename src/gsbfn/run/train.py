@@ -3,22 +3,19 @@ an evaluation, and the run's output files."""
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
 import json
 import sys
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..core import config as C
-from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_pickle, npz_bytes, read_pickle
-from ..core.provenance import git_revision, machine, package_versions
+from ..core.files import atomic_write_bytes, atomic_write_json, npz_bytes, rows_csv_bytes
 from ..core.results import last_tenth
 from ..learner.agent import ActorCritic
+from .folder import CHECKPOINT, RunFolder, Sittings, provenance
 from .progress import is_terminal, progress_bar
 from .spec import GYM, SUCCESS_KEYS, RunSpec
 from .trial import GRID_PLACED, compile_notice, start_learning, trial_columns, unit_events
@@ -45,7 +42,6 @@ def keep_motion_reason(task: str, trial: int, row: dict, seen: set, every: int) 
     return ", ".join(reasons)
 
 
-CHECKPOINT = "checkpoint.pkl"
 OUTPUTS = ("trials.csv", "network.npz", "motions.npz", "recording.rrd", "run.json")
 
 
@@ -118,41 +114,29 @@ def _learning_part(key: str) -> dict:
     return d
 
 
-def save_checkpoint(out: Path, key: str, trial: int, agent: ActorCritic, rng: np.random.Generator, hist: History,
-                    env_rng: dict | None = None):
+def checkpoint_state(key: str, trial: int, agent: ActorCritic, rng: np.random.Generator, hist: History,
+                     env_rng: dict | None = None) -> dict:
     state = {"key": key, "trial": trial, "agent": agent.state_dict(), "rng": rng.bit_generator.state,
              "history": hist}
     if env_rng is not None:  # a Gymnasium env draws its start states from its own generator
         state["env_rng"] = env_rng
-    atomic_write_pickle(out / CHECKPOINT, state)
-
-
-def load_checkpoint(out: Path, key: str, spec) -> dict | None:
-    """The run's checkpoint, if there is one made by the same learning configuration (see
-    NOT_LEARNING) and not beyond the run's budget (trials or env steps); else None (the run starts
-    over). Trials recorded before follow the recording settings of the run that made the checkpoint."""
-    state = read_pickle(out / CHECKPOINT)
-    if state is None:
-        return None
-    try:
-        same = _learning_part(state["key"]) == _learning_part(key)
-    except (KeyError, TypeError, ValueError):
-        return None
-    beyond = (state["history"].global_step > spec.env_steps if spec.env_steps is not None
-              else state["trial"] > spec.trials)
-    if not same or beyond:
-        return None
     return state
+
+
+def resumes(key: str, spec: RunSpec):
+    """Whether a checkpoint's state resumes this run: made by the same learning configuration (see
+    NOT_LEARNING) and not beyond the run's budget (trials or env steps). Trials recorded before
+    follow the recording settings of the run that made the checkpoint."""
+    def check(state: dict) -> bool:
+        beyond = (state["history"].global_step > spec.env_steps if spec.env_steps is not None
+                  else state["trial"] > spec.trials)
+        return _learning_part(state["key"]) == _learning_part(key) and not beyond
+    return check
 
 
 def trials_csv_bytes(task: str, rows: list[dict]) -> bytes:
     """trials.csv: one row per trial (run.trial's rows), floats as their repr (exact)."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=trial_columns(task), lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
-    return buf.getvalue().encode()
+    return rows_csv_bytes(rows, trial_columns(task))
 
 
 def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) -> dict:
@@ -161,15 +145,12 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
     Every spec.checkpoint_every trials the whole state goes to out/checkpoint.pkl; the same command
     run again after a kill resumes from it and gives the same files as an uninterrupted run.
     A spec of task "gym" trains on its Gymnasium env for spec.env_steps env steps."""
-    t0 = time.perf_counter()
     task, method, seed = spec.task, spec.method, spec.seed
     env_id = spec.env.env_id if task == GYM else None
     every_ckpt, every_line = spec.checkpoint_every, spec.progress_every
     label = f"{env_id if task == GYM else task}/{method}/seed{seed}"
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    for name in OUTPUTS:  # old outputs must not pass for this run's
-        (out / name).unlink(missing_ok=True)
+    folder = RunFolder(out, OUTPUTS)
+    out = folder.path
 
     run = start_learning(spec)
     tk, agent, rng = run.task, run.agent, run.rng
@@ -179,7 +160,7 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
     hist, start = History(), 1
     if spec.grid is not None:
         hist.events = unit_events(agent, 1, 0, GRID_PLACED)
-    state = load_checkpoint(out, key, spec)
+    state = folder.checkpoint(resumes(key, spec))
     if state is not None:
         agent.load_state_dict(state["agent"])
         rng.bit_generator.state = state["rng"]
@@ -192,11 +173,9 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
             hist.timeline = []
         if progress is not None:
             print(f"[{label}] resuming after trial {state['trial']} from {CHECKPOINT}", file=progress, flush=True)
-    earlier_s = hist.wall_s
+    clock = Sittings(hist.wall_s)
+    elapsed = clock.elapsed
     env_rng = env.rng_state if task == GYM else (lambda: None)
-
-    def elapsed() -> float | None:
-        return None if earlier_s is None else earlier_s + time.perf_counter() - t0
 
     trial = start - 1
     notice = compile_notice(spec)
@@ -231,7 +210,7 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
             cut = spec.env_steps is not None and done and not (res.terminated or res.steps == env.max_episode_steps)
             if (trial % every_ckpt == 0 or done) and not cut:
                 hist.wall_s = elapsed()
-                save_checkpoint(out, key, trial, agent, rng, hist, env_rng())
+                folder.save_checkpoint(checkpoint_state(key, trial, agent, rng, hist, env_rng()))
     finally:
         if bar is not None:
             bar.close()
@@ -275,18 +254,15 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
         write_recording(task, method, seed, env, hist.rows, hist.events, motions, greedy, stride,
                         out / "recording.rrd")
 
-    wall = time.perf_counter() - t0  # this sitting
-    total = None if earlier_s is None else earlier_s + wall
     run = {
         "task": task, "method": method, "seed": seed, "trials": spec.trials,
         "summary": summary, "success_criterion": criterion,
-        "config": json.loads(spec.configuration), "versions": package_versions(), "code_revision": git_revision(),
-        "machine": machine(),  # this sitting's CPU and SIMD levels (the numpy reference's last bits follow them)
+        "config": json.loads(spec.configuration),
+        # (machine: this sitting's CPU and SIMD levels; the numpy reference's last bits follow them)
+        **provenance(),
         "resumed_from_trial": None if state is None else state["trial"],
         # The whole run's (every sitting's) time; us_per_step divides it by all the run's steps.
-        "wall_time_s": None if total is None else round(total, 3),
-        "us_per_step": None if total is None else round(1e6 * total / max(1, hist.global_step), 3),
-        "wall_time_this_sitting_s": round(wall, 3),
+        **clock.timing(hist.global_step),
         # (trial, env steps, seconds of the run so far) at each progress line: time to a threshold.
         "timeline": [[t, n, None if sec is None else round(sec, 3)] for t, n, sec in hist.timeline],
     }

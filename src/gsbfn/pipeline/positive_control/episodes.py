@@ -1,19 +1,12 @@
 """What the positive control's runs record of their episodes, shared by the Stable-Baselines3
 learners (train.py) and the open-loop search (open_loop.py): the tally of finished episodes, the
-env wrapper that writes a row per episode (and keeps what a resumed run replays), episodes.csv's
-bytes, and the machine a run ran on. Nothing here imports torch."""
+env wrapper that writes a row per episode (and keeps what a resumed run replays). Nothing here
+imports torch."""
 
 from __future__ import annotations
 
-import csv
-import io
-import os
-import platform
-
 import gymnasium as gym
 import numpy as np
-
-from .summary import EPISODE_COLUMNS
 
 
 class Tally:
@@ -131,24 +124,3 @@ def episode_row(n: int, env_steps: int, steps: int, ret: float, info: dict, max_
     return {"episode": n, "env_steps": env_steps, "steps": steps, "return": float(ret), "success": int(success),
             "fell": int(fell), "max_height": float(max_y), "final_height": float(info["y"]), "final_pitch": pitch,
             "stage": trial_stage(fell, pitch, float(max_y), success, rise_height)}
-
-
-def machine() -> str:
-    """The CPU model and core count (run.json's `machine`)."""
-    name = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            name = next((line.split(":", 1)[1].strip() for line in fh if line.startswith("model name")), name)
-    except OSError:
-        pass
-    return f"{name}, {os.cpu_count()} cores"
-
-
-def csv_bytes(rows: list[dict], columns=EPISODE_COLUMNS) -> bytes:
-    """episodes.csv: floats written with repr, so that a reread row is the same number."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})
-    return buf.getvalue().encode()

@@ -20,21 +20,20 @@ from __future__ import annotations
 
 import pickle
 import sys
-import time
 from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
 
-from ...core.files import atomic_write_bytes, atomic_write_json, atomic_write_pickle, npz_bytes, read_pickle
-from ...core.provenance import git_revision, package_versions
+from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes, rows_csv_bytes
+from ...core.provenance import cpu_label
+from ...run.folder import CHECKPOINT, RunFolder, Sittings, provenance
 from ...run.spec import humanoid_params
 from ...run.trial import task_env
-from .episodes import HumanoidEpisodeLog, Tally, csv_bytes, machine
-from .spec import learning_key
-from .summary import training_summary
+from .episodes import HumanoidEpisodeLog, Tally
+from .spec import ControlSpec
+from .summary import EPISODE_COLUMNS, training_summary
 
-CHECKPOINT = "checkpoint.pkl"
 OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "plan.json", "run.json")
 
 
@@ -60,11 +59,11 @@ class _Trials:
     """The env of the runs with the episode log of the learners' runs: each plan tried is one
     episode (one row of episodes.csv)."""
 
-    def __init__(self, spec: dict):
-        self.params = humanoid_params(spec["humanoid"])
-        self.hyper = spec["cma"]
+    def __init__(self, spec: ControlSpec):
+        self.params = humanoid_params(spec.as_dict()["humanoid"])
+        self.hyper = spec.params
         self.tally = Tally()
-        self.log = HumanoidEpisodeLog(task_env("humanoid", self.params), spec["humanoid"]["env"]["rise_height"],
+        self.log = HumanoidEpisodeLog(task_env("humanoid", self.params), spec.humanoid["env"]["rise_height"],
                                       self.tally)
 
     def run(self, x: np.ndarray, trajectory: bool = False):
@@ -91,7 +90,7 @@ def _state(es, trials: _Trials, key: str, wall_s: float, timeline: list, generat
             "generations": generations}
 
 
-def train_open_loop(spec: dict, out: Path, progress=sys.stderr) -> dict:
+def train_open_loop(spec: ControlSpec, out: Path, progress=sys.stderr) -> dict:
     """Search one (reading, seed) run of `spec` (spec.run_spec with learner `cma`) and write into
     `out` episodes.csv (every plan tried), evaluation.json and .npz (the best plan's trial),
     plan.json (its keyframes) and run.json last, each atomically. The search stops at the end of
@@ -99,24 +98,17 @@ def train_open_loop(spec: dict, out: Path, progress=sys.stderr) -> dict:
     in run.json)."""
     import cma
 
-    t0 = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    for name in OUTPUTS:  # old outputs must not pass for this run's
-        (out / name).unlink(missing_ok=True)
-    hyper, budget, key = spec["cma"], int(spec["env_steps"]), learning_key(spec)
-    tag = f"[positive_control/cma/{spec['reading']}/seed{spec['seed']}]"
+    folder = RunFolder(out, OUTPUTS)
+    out = folder.path
+    hyper, budget, key = spec.params, spec.env_steps, spec.key
+    tag = f"[{spec.label}/seed{spec.seed}]"
     trials = _Trials(spec)
     dim = 3 * int(hyper["keyframes"])
 
-    state = None
-    if (out / CHECKPOINT).exists():
-        state = read_pickle(out / CHECKPOINT)
-        if state.get("key") != key:
-            state = None
+    state = folder.checkpoint(lambda state: state["key"] == key)
     if state is None:
         es = cma.CMAEvolutionStrategy(np.zeros(dim), float(hyper["sigma0"]),
-                                      {"seed": int(spec["seed"]), "popsize": int(hyper["popsize"]), "verbose": -9})
+                                      {"seed": spec.seed, "popsize": int(hyper["popsize"]), "verbose": -9})
         earlier_s, timeline, generations = 0.0, [], 0
     else:
         es = pickle.loads(state["es"])
@@ -127,11 +119,10 @@ def train_open_loop(spec: dict, out: Path, progress=sys.stderr) -> dict:
             print(f"{tag} resuming after generation {generations} (env step {trials.tally.env_steps}) from "
                   f"{CHECKPOINT}", file=progress, flush=True)
     resumed_from = None if state is None else state["env_steps"]
+    clock = Sittings(earlier_s)
+    elapsed = clock.elapsed
 
-    def elapsed() -> float:
-        return earlier_s + time.perf_counter() - t0
-
-    every = int(spec["checkpoint_every"])
+    every = spec.checkpoint_every
     while trials.tally.env_steps < budget and not es.stop():
         before = trials.tally.env_steps
         X = es.ask()
@@ -139,14 +130,14 @@ def train_open_loop(spec: dict, out: Path, progress=sys.stderr) -> dict:
         generations += 1
         timeline.append([len(trials.tally.rows), trials.tally.env_steps, round(elapsed(), 3)])
         if before // every != trials.tally.env_steps // every:
-            atomic_write_pickle(out / CHECKPOINT, _state(es, trials, key, elapsed(), timeline, generations))
+            folder.save_checkpoint(_state(es, trials, key, elapsed(), timeline, generations))
             if progress is not None:
                 rows = trials.tally.rows[-50:]
                 print(f"{tag} env steps {trials.tally.env_steps}/{budget}: generation {generations}, best return "
                       f"{-es.result.fbest:.4g}; last {len(rows)} trials: stood {sum(r['success'] for r in rows)}, "
                       f"max height {max(r['max_height'] for r in rows):.3f} m; "
                       f"{1e6 * elapsed() / max(1, trials.tally.env_steps):.0f} us/step", file=progress, flush=True)
-    atomic_write_pickle(out / CHECKPOINT, _state(es, trials, key, elapsed(), timeline, generations))
+    folder.save_checkpoint(_state(es, trials, key, elapsed(), timeline, generations))
     stop = {k: (float(v) if isinstance(v, (int, float, np.floating)) else str(v)) for k, v in es.stop().items()}
     learn_s, steps, rows = elapsed(), trials.tally.env_steps, list(trials.tally.rows)
 
@@ -164,20 +155,16 @@ def train_open_loop(spec: dict, out: Path, progress=sys.stderr) -> dict:
             "offsets_rad": offsets.tolist(), "offsets_deg": np.degrees(offsets).tolist(),
             "about": "joint-angle offsets from the sitting posture at each time; linear in between, held after"}
 
-    atomic_write_bytes(out / "episodes.csv", csv_bytes(rows))
+    atomic_write_bytes(out / "episodes.csv", rows_csv_bytes(rows, EPISODE_COLUMNS))
     atomic_write_json(out / "evaluation.json", evaluation)
     atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
     atomic_write_json(out / "plan.json", plan)
-    total = elapsed()
     run = {
-        "algorithm": "cma", "seed": spec["seed"], "reading": spec["reading"], "spec": spec,
+        "algorithm": "cma", "seed": spec.seed, "reading": spec.reading, "spec": spec.as_dict(),
         "env_steps": steps, "episodes": len(rows), "generations": generations, "stop": stop,
         "evaluation": evaluation, "training": training_summary(rows), "timeline": timeline,
-        "versions": {**package_versions(), "cma": version("cma")}, "code_revision": git_revision(),
-        "machine": machine(), "resumed_from_env_step": resumed_from,
-        "learn_time_s": round(learn_s, 3), "wall_time_s": round(total, 3),
-        "us_per_step": round(1e6 * learn_s / max(1, steps), 3),
-        "wall_time_this_sitting_s": round(time.perf_counter() - t0, 3),
+        **provenance({"cma": version("cma")}, cpu_label), "resumed_from_env_step": resumed_from,
+        **clock.timing(steps, learn_s),
     }
     atomic_write_json(out / "run.json", run)
     return run

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import copy
 import importlib.util
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from ...core import config as C
 from ...run.spec import step_discount
@@ -169,9 +172,76 @@ def hyper_parameters(cfg: dict, learner: str) -> dict:
     return {k: copy.deepcopy(v) for k, v in cfg["positive_control"][learner].items() if k != "source"}
 
 
-def run_spec(cfg: dict, name: str, seed: int, learner: str = "ppo") -> dict:
-    """Everything one (learner, reading, seed) run depends on, as plain JSON data (its run.json's
-    `spec`): the learner's hyper-parameters under the learner's name (`ppo`, `sac`, `ars`)."""
+@dataclass(frozen=True)
+class ControlSpec:
+    """One control run, typed, as the GSBFN runs' RunSpec: what the trainers (train.py's
+    train_control, open_loop.py's train_open_loop) read, and nothing else. Made only by run_spec
+    (a humanoid reading) and ladder_spec (a ladder rung); `record` is the same as plain JSON data,
+    written into run.json as its `spec` and keyed for the checkpoint (learning_key)."""
+
+    algorithm: str                      # a learner of LEARNERS
+    seed: int
+    env_steps: int                      # the budget, in control steps
+    checkpoint_every: int               # env steps
+    gamma: float                        # the discount per control step (1 for ARS and CMA-ES)
+    params: Mapping                     # the learner's hyper-parameters (positive_control.<learner>, a rung's ppo)
+    reading: str | None = None          # the humanoid's reading (None on a ladder rung)
+    humanoid: Mapping | None = None     # the humanoid section's env and discount (_relevant)
+    env_id: str | None = None           # a ladder rung's Gymnasium id (None on the humanoid)
+    evaluation: Mapping | None = None   # a rung's evaluation episodes {episodes, seed}
+    record: Mapping = field(default_factory=dict, repr=False, compare=False)
+
+    @classmethod
+    def from_record(cls, record: dict) -> ControlSpec:
+        """The typed spec of a plain record (as run_spec and ladder_spec build it, as run.json keeps it)."""
+        learner = record["algorithm"]
+        return cls(algorithm=learner, seed=int(record["seed"]), env_steps=int(record["env_steps"]),
+                   checkpoint_every=int(record["checkpoint_every"]), gamma=float(record["gamma"]),
+                   params=_frozen(record[learner]), reading=record.get("reading"),
+                   humanoid=_frozen(record["humanoid"]) if "humanoid" in record else None,
+                   env_id=record.get("env"),
+                   evaluation=_frozen(record["evaluation"]) if "evaluation" in record else None,
+                   record=_frozen(record))
+
+    @property
+    def is_ladder(self) -> bool:
+        """A ladder rung's run (a Gymnasium env), not the humanoid's positive control."""
+        return self.env_id is not None
+
+    @property
+    def label(self) -> str:
+        return f"ladder/{self.env_id}/ppo" if self.is_ladder else f"positive_control/{self.algorithm}/{self.reading}"
+
+    def as_dict(self) -> dict:
+        """The record as plain JSON data (a copy)."""
+        return _thawed(self.record)
+
+    @property
+    def key(self) -> str:
+        """What identifies the run's checkpoint (learning_key of the record)."""
+        return learning_key(self.as_dict())
+
+
+def _frozen(value):
+    """A record's value read-only (mappings as mapping proxies, lists as tuples)."""
+    if isinstance(value, Mapping):
+        return MappingProxyType({k: _frozen(v) for k, v in value.items()})
+    if isinstance(value, (list, tuple)):
+        return tuple(_frozen(v) for v in value)
+    return value
+
+
+def _thawed(value):
+    if isinstance(value, Mapping):
+        return {k: _thawed(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return [_thawed(v) for v in value]
+    return value
+
+
+def run_spec(cfg: dict, name: str, seed: int, learner: str = "ppo") -> ControlSpec:
+    """Everything one (learner, reading, seed) run depends on (its record, run.json's `spec`, holds
+    the learner's hyper-parameters under the learner's name: `ppo`, `sac`, `ars`, `cma`)."""
     check_learner(learner)
     r = reading(cfg, name)
     tc = reading_task_config(cfg, name)
@@ -191,17 +261,17 @@ def run_spec(cfg: dict, name: str, seed: int, learner: str = "ppo") -> dict:
     }
     if learner != "ppo":  # (PPO's runs in data/ predate the key: their spec stays as it was)
         spec["source"] = cfg["positive_control"][learner].get("source", "")
-    return spec
+    return ControlSpec.from_record(spec)
 
 
-def ladder_spec(cfg: dict, env_id: str, seed: int, env_steps: int | None = None) -> dict:
-    """A PPO run on a ladder rung, as plain JSON data: the rung's ppo section (the RL Zoo's
-    hyper-parameters; its gamma is PPO's), its budget, the GSBFN runs' evaluation episodes."""
+def ladder_spec(cfg: dict, env_id: str, seed: int, env_steps: int | None = None) -> ControlSpec:
+    """A PPO run on a ladder rung: the rung's ppo section (the RL Zoo's hyper-parameters; its gamma
+    is PPO's), its budget, the GSBFN runs' evaluation episodes."""
     rung = C.ladder_rung(cfg, env_id)
     if rung is None:
         raise C.ConfigError(f"{env_id!r} is not a rung of ladder.rungs")
     ppo = {k: v for k, v in rung["ppo"].items() if k not in ("gamma", "source")}
-    return {
+    return ControlSpec.from_record({
         "algorithm": "ppo",
         "env": env_id,
         "seed": int(seed),
@@ -211,7 +281,7 @@ def ladder_spec(cfg: dict, env_id: str, seed: int, env_steps: int | None = None)
         "ppo": ppo,
         "source": rung["ppo"].get("source", "SB3 defaults"),
         "evaluation": copy.deepcopy(cfg["ladder"]["learner"]["evaluation"]),
-    }
+    })
 
 
 def learning_key(spec: dict) -> str:

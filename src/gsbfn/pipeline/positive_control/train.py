@@ -4,7 +4,8 @@ from the same validated section, sensors off as in training), with checkpoints, 
 the trained deterministic policy, and its output files. The
 same machinery trains PPO on a ladder rung (a Gymnasium env as `gymnasium.make` gives it, the
 RL Zoo's hyper-parameters, evaluated on the GSBFN runs' evaluation episodes): a spec with an
-`env` id (spec.ladder_spec) is such a run.
+`env_id` (spec.ladder_spec) is such a run. Every run reads a typed spec (spec.ControlSpec) and
+keeps its folder as the GSBFN runs do (run/folder.py).
 
 Needs the optional `control` extra (torch, Stable-Baselines3, sb3-contrib): nothing else imports
 this module at module level.
@@ -16,7 +17,6 @@ import io
 import pickle
 import random
 import sys
-import time
 from importlib.metadata import version
 from pathlib import Path
 
@@ -27,15 +27,15 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from ...core.files import atomic_write_bytes, atomic_write_json, atomic_write_pickle, npz_bytes, read_pickle
-from ...core.provenance import git_revision, package_versions
+from ...core.files import atomic_write_bytes, atomic_write_json, npz_bytes, read_pickle, rows_csv_bytes
+from ...core.provenance import cpu_label
+from ...run.folder import CHECKPOINT, RunFolder, Sittings, provenance
 from ...run.spec import humanoid_params
 from ...run.trial import task_env
-from .episodes import EpisodeLog, HumanoidEpisodeLog, Tally, csv_bytes, machine
-from .spec import learning_key
+from .episodes import EpisodeLog, HumanoidEpisodeLog, Tally
+from .spec import ControlSpec
 from .summary import EPISODE_COLUMNS, GYM_EPISODE_COLUMNS, gym_training_summary, training_summary
 
-CHECKPOINT = "checkpoint.pkl"
 OUTPUTS = ("episodes.csv", "evaluation.json", "evaluation.npz", "model.zip", "vecnormalize.pkl", "run.json")
 """A run's files (vecnormalize.pkl only where the learner normalizes: PPO and ARS as configured)."""
 OBS_CLIP = 10.0  # VecNormalize's defaults: normalized observations and rewards clipped to +-10
@@ -51,71 +51,60 @@ def normalized(venv, obs):
     return venv.normalize_obs(obs) if isinstance(venv, VecNormalize) else obs
 
 
-def is_ladder(spec: dict) -> bool:
-    """A ladder rung's run (a Gymnasium env), not the humanoid's positive control."""
-    return "env" in spec
-
-
-def make_env(spec: dict, tally: Tally) -> tuple[gym.Env, EpisodeLog]:
+def make_env(spec: ControlSpec, tally: Tally) -> tuple[gym.Env, EpisodeLog]:
     """The humanoid: the GSBFN runs' environment (run/trial.py's task_env) with its action rescaled
     to [-1, 1]. A rung: the Gymnasium env as it is (as the RL Zoo trains it)."""
-    if is_ladder(spec):
+    if spec.is_ladder:
         from ...tasks.external import make_box_env
 
-        log = EpisodeLog(make_box_env(spec["env"]).env, tally, random_start=True)
+        log = EpisodeLog(make_box_env(spec.env_id).env, tally, random_start=True)
         return log, log
-    env = task_env("humanoid", humanoid_params(spec["humanoid"]))
-    log = HumanoidEpisodeLog(env, spec["humanoid"]["env"]["rise_height"], tally)
+    env = task_env("humanoid", humanoid_params(spec.as_dict()["humanoid"]))
+    log = HumanoidEpisodeLog(env, spec.humanoid["env"]["rise_height"], tally)
     return gym.wrappers.RescaleAction(log, -1.0, 1.0), log
 
 
-def label(spec: dict) -> str:
-    if is_ladder(spec):
-        return f"ladder/{spec['env']}/ppo"
-    return f"positive_control/{spec['algorithm']}/{spec['reading']}"
-
-
-def build(spec: dict):
-    """A fresh learner of spec['algorithm'] seeded with the run's seed, on its (vectorized,
+def build(spec: ControlSpec):
+    """A fresh learner of spec.algorithm seeded with the run's seed, on its (vectorized,
     normalized as configured) env; the run's Tally and each env's EpisodeLog."""
-    return {"ppo": _build_ppo, "sac": _build_sac, "ars": _build_ars}[spec["algorithm"]](spec)
+    return {"ppo": _build_ppo, "sac": _build_sac, "ars": _build_ars}[spec.algorithm](spec)
 
 
-def _normalized_venv(envs: list, spec: dict, norm_obs: bool, norm_reward: bool):
+def _normalized_venv(envs: list, spec: ControlSpec, norm_obs: bool, norm_reward: bool):
     venv = DummyVecEnv([lambda e=e: e for e, _ in envs])
     if not (norm_obs or norm_reward):
         return venv
     return VecNormalize(venv, norm_obs=norm_obs, norm_reward=norm_reward, clip_obs=OBS_CLIP, clip_reward=REWARD_CLIP,
-                        gamma=spec["gamma"])
+                        gamma=spec.gamma)
 
 
-def _build_sac(spec: dict):
+def _build_sac(spec: ControlSpec):
     """SAC on one env (one gradient step per env step as configured), raw rewards as the RL Zoo's
     MuJoCo SAC; the policy samples in [-1, 1]."""
-    p = spec["sac"]
+    p = spec.params
     tally = Tally()
     envs = [make_env(spec, tally)]
     venv = _normalized_venv(envs, spec, False, False)
     model = SAC("MlpPolicy", venv, learning_rate=p["learning_rate"], buffer_size=p["buffer_size"],
-                learning_starts=p["learning_starts"], batch_size=p["batch_size"], tau=p["tau"], gamma=spec["gamma"],
+                learning_starts=p["learning_starts"], batch_size=p["batch_size"], tau=p["tau"], gamma=spec.gamma,
                 train_freq=p["train_freq"], gradient_steps=p["gradient_steps"], ent_coef=p["ent_coef"],
                 target_update_interval=p["target_update_interval"],
                 policy_kwargs={"net_arch": list(p["net_arch"]), "log_std_init": p["log_std_init"]},
-                seed=spec["seed"], device="cpu", verbose=0)
+                seed=spec.seed, device="cpu", verbose=0)
     return model, venv, tally, [log for _, log in envs]
 
 
-def _build_ars(spec: dict):
+def _build_ars(spec: ControlSpec):
     """ARS (sb3-contrib) with its linear policy on one env, observations normalized as configured;
     each candidate's episode return is the env's own, undiscounted."""
-    p = spec["ars"]
+    p = spec.params
     tally = Tally()
     envs = [make_env(spec, tally)]
     venv = _normalized_venv(envs, spec, p["normalize_observation"], False)
     model = _ars_class()("LinearPolicy", venv, n_delta=p["n_delta"], n_top=p["n_top"], learning_rate=p["learning_rate"],
                          delta_std=p["delta_std"], zero_policy=p["zero_policy"],
                          alive_bonus_offset=p["alive_bonus_offset"], n_eval_episodes=p["n_eval_episodes"],
-                         seed=spec["seed"], device="cpu", verbose=0)
+                         seed=spec.seed, device="cpu", verbose=0)
     return model, venv, tally, [log for _, log in envs]
 
 
@@ -135,29 +124,29 @@ def _ars_class():
     return CheckpointedARS
 
 
-def _build_ppo(spec: dict):
+def _build_ppo(spec: ControlSpec):
     """The vectorized (ppo.n_envs copies, stepped one after the other), normalized env and a
     fresh PPO."""
-    p = spec["ppo"]
+    p = spec.params
     tally = Tally()
     envs = [make_env(spec, tally) for _ in range(p["n_envs"])]
     # (a rung's `normalize` is the RL Zoo's: observations and rewards; without it, no VecNormalize)
     norm_obs = p.get("normalize_observation", p.get("normalize", False))
     norm_reward = p.get("normalize_reward", p.get("normalize", False))
     venv = DummyVecEnv([lambda e=e: e for e, _ in envs])
-    if norm_obs or norm_reward or not is_ladder(spec):
+    if norm_obs or norm_reward or not spec.is_ladder:
         venv = VecNormalize(venv, norm_obs=norm_obs, norm_reward=norm_reward, clip_obs=OBS_CLIP,
-                            clip_reward=REWARD_CLIP, gamma=spec["gamma"])
+                            clip_reward=REWARD_CLIP, gamma=spec.gamma)
     arch = list(p["net_arch"])
     policy_kwargs = {"net_arch": {"pi": arch, "vf": arch}, "log_std_init": p["log_std_init"]}
     if "ortho_init" in p:
         policy_kwargs["ortho_init"] = p["ortho_init"]
     sde = {"use_sde": True, "sde_sample_freq": p.get("sde_sample_freq", -1)} if p.get("use_sde") else {}
     model = PPO("MlpPolicy", venv, learning_rate=p["learning_rate"], n_steps=p["n_steps"],
-                batch_size=p["batch_size"], n_epochs=p["n_epochs"], gamma=spec["gamma"], gae_lambda=p["gae_lambda"],
+                batch_size=p["batch_size"], n_epochs=p["n_epochs"], gamma=spec.gamma, gae_lambda=p["gae_lambda"],
                 clip_range=p["clip_range"], ent_coef=p["ent_coef"], vf_coef=p["vf_coef"],
                 max_grad_norm=p["max_grad_norm"], policy_kwargs=policy_kwargs, **sde,
-                seed=spec["seed"], device="cpu", verbose=0)
+                seed=spec.seed, device="cpu", verbose=0)
     return model, venv, tally, [log for _, log in envs]
 
 
@@ -264,21 +253,18 @@ def resume_rollout(model, state: dict) -> None:
     torch.set_rng_state(state["rng"]["torch"])
 
 
-def save_checkpoint(out: Path, state: dict) -> None:
-    atomic_write_pickle(out / CHECKPOINT, state)
+def resumes(spec: ControlSpec):
+    """Whether a checkpoint's state resumes this run: made for the same learning specification and
+    not beyond the budget, or the end state of a run of this very budget (PPO and ARS overshoot it
+    by the rest of a rollout or an iteration: a kill after the end state was saved only evaluates
+    again)."""
+    key, budget = spec.key, spec.env_steps
 
-
-def load_checkpoint(out: Path, key: str, budget: int) -> dict | None:
-    """The run's checkpoint if one exists for the same learning specification and not beyond the
-    budget, or the end state of a run of this very budget (PPO and ARS overshoot it by the rest of
-    a rollout or an iteration: a kill after the end state was saved only evaluates again); else
-    None (the run starts over)."""
-    state = read_pickle(out / CHECKPOINT)
-    if not isinstance(state, dict) or state.get("key") != key:
-        return None
-    if state.get("num_timesteps", budget + 1) > budget and state.get("end_of_budget") != budget:
-        return None
-    return state
+    def check(state: dict) -> bool:
+        if state.get("key") != key:
+            return False
+        return state.get("num_timesteps", budget + 1) <= budget or state.get("end_of_budget") == budget
+    return check
 
 
 def restore(model, venv: VecNormalize, tally: Tally, logs: list[EpisodeLog], state: dict) -> float:
@@ -355,12 +341,12 @@ class _Checkpoints(BaseCallback):
 
 
 # ---------------------------------------------------------------------- evaluation
-def evaluate(model, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
+def evaluate(model, venv: VecNormalize, spec: ControlSpec) -> tuple[dict, dict]:
     """The trained policy without exploration (its mean action) on a fresh env. The humanoid: one
     episode from the fixed start, what it reaches and its trajectory (breast height, reward,
     action). A rung: the GSBFN runs' evaluation episodes (the k-th reset with seed + k), their
     returns and lengths."""
-    if is_ladder(spec):
+    if spec.is_ladder:
         return _evaluate_episodes(model, venv, spec), {}
     tally = Tally()
     env, log = make_env(spec, tally)
@@ -383,8 +369,8 @@ def evaluate(model, venv: VecNormalize, spec: dict) -> tuple[dict, dict]:
     return result, traj
 
 
-def _evaluate_episodes(model, venv: VecNormalize, spec: dict) -> dict:
-    ev = spec["evaluation"]
+def _evaluate_episodes(model, venv: VecNormalize, spec: ControlSpec) -> dict:
+    ev = spec.evaluation
     tally = Tally()
     env, _ = make_env(spec, tally)
     for k in range(ev["episodes"]):
@@ -398,49 +384,43 @@ def _evaluate_episodes(model, venv: VecNormalize, spec: dict) -> dict:
 
 
 # ---------------------------------------------------------------------- the run
-def _versions(spec: dict) -> dict:
-    out = package_versions()
-    out["torch"] = torch.__version__
-    out["stable-baselines3"] = version("stable-baselines3")
-    if spec.get("algorithm") == "ars":
-        out["sb3-contrib"] = version("sb3-contrib")
-    return out
+def _provenance(spec: ControlSpec) -> dict:
+    """run.json's versions (torch and the RL libraries too), code revision and machine."""
+    extra = {"torch": torch.__version__, "stable-baselines3": version("stable-baselines3")}
+    if spec.algorithm == "ars":
+        extra["sb3-contrib"] = version("sb3-contrib")
+    return provenance(extra, cpu_label)
 
 
-def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
+def train_control(spec: ControlSpec, out: Path, progress=sys.stderr) -> dict:
     """Train one (reading, seed) run of `spec` (spec.run_spec) and write into `out`:
     episodes.csv, evaluation.json and .npz, model.zip and vecnormalize.pkl (the trained policy and
     its observation statistics), and run.json last, each atomically, all at the end. Every
     `checkpoint_every` env steps the whole state goes to out/checkpoint.pkl; the same call after a
     kill resumes there and writes the same files as an uninterrupted run."""
-    t0 = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    for name in OUTPUTS:  # old outputs must not pass for this run's
-        (out / name).unlink(missing_ok=True)
+    folder = RunFolder(out, OUTPUTS)
+    out = folder.path
     deterministic_torch()
-    budget, key = int(spec["env_steps"]), learning_key(spec)
-    tag = f"[{label(spec)}/seed{spec['seed']}]"
-    ladder = is_ladder(spec)
+    budget, key = spec.env_steps, spec.key
+    tag = f"[{spec.label}/seed{spec.seed}]"
+    ladder = spec.is_ladder
 
     model, venv, tally, logs = build(spec)
-    state = load_checkpoint(out, key, budget)
-    earlier_s, deviation = 0.0, None
+    state = folder.checkpoint(resumes(spec))
+    clock, deviation = Sittings(), None
     if state is not None:
         deviation = restore(model, venv, tally, logs, state)
-        earlier_s = state["wall_s"]
+        clock.earlier_s = state["wall_s"]
         if progress is not None:
             print(f"{tag} resuming after env step {state['num_timesteps']} from {CHECKPOINT} (replayed envs off the "
                   f"checkpoint's state by {deviation:.3g})", file=progress, flush=True)
-
-    def elapsed() -> float:
-        return earlier_s + time.perf_counter() - t0
+    elapsed = clock.elapsed
 
     timeline = [] if state is None else list(state.get("timeline", []))  # (episodes, env steps, seconds)
 
     def save(rollout_start: bool = True, end_of_budget: int | None = None):
-        save_checkpoint(out, {**_state(model, venv, tally, logs, key, elapsed(), rollout_start),
-                              "timeline": list(timeline), "end_of_budget": end_of_budget})
+        folder.save_checkpoint({**_state(model, venv, tally, logs, key, elapsed(), rollout_start),
+                                "timeline": list(timeline), "end_of_budget": end_of_budget})
 
     def report():
         timeline.append([len(tally.rows), model.num_timesteps, round(elapsed(), 3)])
@@ -460,11 +440,11 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
 
     if model.num_timesteps < budget:
         first = None if state is None else (lambda: resume_rollout(model, state))
-        per_iteration = spec.get("algorithm") == "ars"
-        clock = _Checkpoints(spec["checkpoint_every"], save, report, first, on_rollouts=not per_iteration)
+        per_iteration = spec.algorithm == "ars"
+        checkpoints = _Checkpoints(spec.checkpoint_every, save, report, first, on_rollouts=not per_iteration)
         if per_iteration:
-            model.before_update = clock.tick
-        model.learn(total_timesteps=budget - model.num_timesteps, callback=clock, log_interval=None,
+            model.before_update = checkpoints.tick
+        model.learn(total_timesteps=budget - model.num_timesteps, callback=checkpoints, log_interval=None,
                     reset_num_timesteps=state is None)
         if per_iteration:
             model.before_update = None  # (the hook holds the env, which model.save must not pickle)
@@ -483,73 +463,65 @@ def train_control(spec: dict, out: Path, progress=sys.stderr) -> dict:
 
     model_buf = io.BytesIO()
     model.save(model_buf)
-    atomic_write_bytes(out / "episodes.csv", csv_bytes(tally.rows, GYM_EPISODE_COLUMNS if ladder else EPISODE_COLUMNS))
+    columns = GYM_EPISODE_COLUMNS if ladder else EPISODE_COLUMNS
+    atomic_write_bytes(out / "episodes.csv", rows_csv_bytes(tally.rows, columns))
     atomic_write_json(out / "evaluation.json", evaluation)
     if not ladder:
         atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
     atomic_write_bytes(out / "model.zip", model_buf.getvalue())
     if isinstance(venv, VecNormalize):
         atomic_write_bytes(out / "vecnormalize.pkl", pickle.dumps(venv, protocol=pickle.HIGHEST_PROTOCOL))
-    wall = time.perf_counter() - t0
-    total = elapsed()
     run = {
-        "algorithm": spec["algorithm"], "seed": spec["seed"],
-        **({"env": spec["env"]} if ladder else {"reading": spec["reading"]}),
-        "spec": spec,
+        "algorithm": spec.algorithm, "seed": spec.seed,
+        **({"env": spec.env_id} if ladder else {"reading": spec.reading}),
+        "spec": spec.as_dict(),
         "env_steps": steps,
         "episodes": len(tally.rows),
         "evaluation": evaluation,
         "training": gym_training_summary(tally.rows) if ladder else training_summary(tally.rows),
         "timeline": timeline,
-        "versions": _versions(spec),
-        "code_revision": git_revision(),
-        "machine": machine(),
+        **_provenance(spec),
         "torch_threads": torch.get_num_threads(),
         "resumed_from_env_step": None if state is None else state["num_timesteps"],
         # How far the replayed envs were from the checkpoint's state (0: the resumed run is exact).
         "resume_state_deviation": deviation,
         # Every sitting together (the checkpoint carries the time spent); learning only, then all.
-        "learn_time_s": round(learn_s, 3),
-        "wall_time_s": round(total, 3),
-        "us_per_step": round(1e6 * learn_s / max(1, steps), 3),
-        "wall_time_this_sitting_s": round(wall, 3),
+        **clock.timing(steps, learn_s),
     }
     atomic_write_json(out / "run.json", run)
     return run
 
 
-def snapshot(spec: dict, run_dir: Path, out: Path, progress=sys.stderr) -> dict:
+def snapshot(spec: ControlSpec, run_dir: Path, out: Path, progress=sys.stderr) -> dict:
     """A run under way as it stands at its last checkpoint, written into another directory `out`
     with the files of a finished run (run.json marked `interim`, so that it never passes for the
     finished run): the episodes so far and an evaluation of the policy at the checkpoint. The run
     itself is not touched."""
-    t0 = time.perf_counter()
+    clock = Sittings()
     deterministic_torch()
-    state = load_checkpoint(Path(run_dir), learning_key(spec), int(spec["env_steps"]))
-    if state is None:
+    state = read_pickle(Path(run_dir) / CHECKPOINT)
+    if not isinstance(state, dict) or not resumes(spec)(state):
         raise FileNotFoundError(f"{run_dir}: no {CHECKPOINT} of this run's specification")
     model, venv, tally, logs = build(spec)
     deviation = restore(model, venv, tally, logs, state)
     evaluation, traj = evaluate(model, venv, spec)
-    out = Path(out)
-    for name in OUTPUTS:
-        (out / name).unlink(missing_ok=True)
-    atomic_write_bytes(out / "episodes.csv", csv_bytes(tally.rows))
+    out = RunFolder(out, OUTPUTS).path
+    atomic_write_bytes(out / "episodes.csv", rows_csv_bytes(tally.rows, EPISODE_COLUMNS))
     atomic_write_json(out / "evaluation.json", evaluation)
     atomic_write_bytes(out / "evaluation.npz", npz_bytes(traj))
     steps, learn_s = state["num_timesteps"], state["wall_s"]
     run = {
         "interim": True, "snapshot_of": str(run_dir),
-        "algorithm": spec["algorithm"], "reading": spec["reading"], "seed": spec["seed"], "spec": spec,
+        "algorithm": spec.algorithm, "reading": spec.reading, "seed": spec.seed, "spec": spec.as_dict(),
         "env_steps": steps, "episodes": len(tally.rows), "evaluation": evaluation,
-        "training": training_summary(tally.rows), "versions": _versions(spec), "code_revision": git_revision(),
-        "machine": machine(), "torch_threads": torch.get_num_threads(), "resumed_from_env_step": None,
+        "training": training_summary(tally.rows), **_provenance(spec),
+        "torch_threads": torch.get_num_threads(), "resumed_from_env_step": None,
         "resume_state_deviation": deviation, "learn_time_s": round(learn_s, 3), "wall_time_s": round(learn_s, 3),
         "us_per_step": round(1e6 * learn_s / max(1, steps), 3),
-        "wall_time_this_sitting_s": round(time.perf_counter() - t0, 3),
+        "wall_time_this_sitting_s": round(clock.this_sitting(), 3),
     }
     atomic_write_json(out / "run.json", run)
     if progress is not None:
-        print(f"[positive_control/{spec['reading']}/seed{spec['seed']}] snapshot at env step {steps}: stands "
+        print(f"[{spec.label}/seed{spec.seed}] snapshot at env step {steps}: stands "
               f"{evaluation['success']}, max height {evaluation['max_height']:.3f} m", file=progress, flush=True)
     return run
