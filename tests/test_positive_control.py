@@ -176,7 +176,7 @@ def test_saved_policy_is_the_evaluated_one(runs):
     run = json.loads((d / "run.json").read_text())
     model = PPO.load(d / "model.zip", device="cpu")
     norm = pickle.loads((d / "vecnormalize.pkl").read_bytes())
-    env, log = make_env(run["spec"], Tally())
+    env, log = make_env(S.ControlSpec.from_record(run["spec"]), Tally())  # (the run.json record, typed again)
     obs, _ = env.reset()
     with np.load(d / "evaluation.npz") as z:
         want = z["action"]
