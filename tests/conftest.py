@@ -99,8 +99,9 @@ def _shared_dir(tmp_path_factory) -> Path:
 
 def _small_run_key(root) -> str:
     """What the small run's outputs depend on: every file of the checkout that git would see
-    (tracked or new, as they are on disk), the interpreter, the installed versions of the locked
-    run-time packages and the CPU (its results are bit for bit the same on one machine only)."""
+    (tracked or new, as they are on disk) but the test modules other than this one (which makes the
+    run), the interpreter, the installed versions of the locked run-time packages and the CPU (its
+    results are bit for bit the same on one machine only)."""
     import hashlib
     import platform
     import subprocess
@@ -109,7 +110,7 @@ def _small_run_key(root) -> str:
     h = hashlib.sha256()
     files = subprocess.run(["git", "-C", str(root), "ls-files", "-co", "--exclude-standard", "-z"],
                            capture_output=True, check=True).stdout.decode().split("\0")
-    for f in sorted(f for f in files if f and (root / f).is_file()):
+    for f in sorted(f for f in files if f and (root / f).is_file() and not f.startswith("tests/test_")):
         h.update(f.encode() + b"\0" + (root / f).read_bytes() + b"\0")
     h.update(sys.version.encode() + platform.machine().encode())
     for line in (root / "requirements" / "run.txt").read_text().splitlines():
