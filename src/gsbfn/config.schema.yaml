@@ -785,11 +785,13 @@ properties:
         default:
           - {learner: ppo, reading: main, seeds: 3}
           - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
-          - {learner: ars, reading: rate-gl-s-dmax, seeds: 4}
+          - {learner: ars, reading: rate-gl-s-dmax, seeds: 5}
           - {learner: ars, reading: main, seeds: 1}
           - {learner: ppo, reading: main-gamma-0-99, seeds: 1}
           - {learner: cma, reading: main, seeds: 1}
           - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
+          - {learner: sac, reading: rate-gl-s-dmax, seeds: 1}
+          - {learner: sac, reading: main, seeds: 1}
   ladder:
     description: >
       `gsbfn train --env ID` and `snakemake -j2 ladder` (paper_report/ladder.md): A-GSBFN and
