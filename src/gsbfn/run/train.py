@@ -149,6 +149,7 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
     env_id = spec.env.env_id if task == GYM else None
     every_ckpt, every_line = spec.checkpoint_every, spec.progress_every
     label = f"{env_id if task == GYM else task}/{method}/seed{seed}"
+    clock = Sittings()  # (this sitting from its start: the compile and the calibration count)
     folder = RunFolder(out, OUTPUTS)
     out = folder.path
 
@@ -173,7 +174,7 @@ def train(spec: RunSpec, out: Path, progress=sys.stderr, record: bool = True) ->
             hist.timeline = []
         if progress is not None:
             print(f"[{label}] resuming after trial {state['trial']} from {CHECKPOINT}", file=progress, flush=True)
-    clock = Sittings(hist.wall_s)
+    clock.earlier_s = hist.wall_s
     elapsed = clock.elapsed
     env_rng = env.rng_state if task == GYM else (lambda: None)
 

@@ -98,6 +98,7 @@ def train_open_loop(spec: ControlSpec, out: Path, progress=sys.stderr) -> dict:
     in run.json)."""
     import cma
 
+    clock = Sittings()
     folder = RunFolder(out, OUTPUTS)
     out = folder.path
     hyper, budget, key = spec.params, spec.env_steps, spec.key
@@ -119,7 +120,7 @@ def train_open_loop(spec: ControlSpec, out: Path, progress=sys.stderr) -> dict:
             print(f"{tag} resuming after generation {generations} (env step {trials.tally.env_steps}) from "
                   f"{CHECKPOINT}", file=progress, flush=True)
     resumed_from = None if state is None else state["env_steps"]
-    clock = Sittings(earlier_s)
+    clock.earlier_s = earlier_s
     elapsed = clock.elapsed
 
     every = spec.checkpoint_every

@@ -398,6 +398,7 @@ def train_control(spec: ControlSpec, out: Path, progress=sys.stderr) -> dict:
     its observation statistics), and run.json last, each atomically, all at the end. Every
     `checkpoint_every` env steps the whole state goes to out/checkpoint.pkl; the same call after a
     kill resumes there and writes the same files as an uninterrupted run."""
+    clock = Sittings()
     folder = RunFolder(out, OUTPUTS)
     out = folder.path
     deterministic_torch()
@@ -407,7 +408,7 @@ def train_control(spec: ControlSpec, out: Path, progress=sys.stderr) -> dict:
 
     model, venv, tally, logs = build(spec)
     state = folder.checkpoint(resumes(spec))
-    clock, deviation = Sittings(), None
+    deviation = None
     if state is not None:
         deviation = restore(model, venv, tally, logs, state)
         clock.earlier_s = state["wall_s"]
