@@ -123,6 +123,30 @@ PC_MAP_VARIANTS = {r: gconf.HUMANOID_MAP_PREFIX + c for r, c in pc_spec.map_cell
                    if any(r == reading for _, reading, _ in PC_RUNS)
                    and is_complete(f"{DATA}/sensitivity/{gconf.HUMANOID_MAP_PREFIX}{c}")}
 
+# GSBFN at the paper's protocol under a control's reading: the ablation's humanoid runs without the
+# actor trace (the paper's method; config["ablation"]["humanoid"]), once all of them are in data/.
+ABL_TRACE_OFF = next((t["name"] for t in ab_spec.trace_levels(config) if not t["on"]), None)
+PC_PROTOCOL_RUNS = [f"{ABL}/humanoid/{m}/{c}/seed{s}" for m, c, s in ab_spec.humanoid_runs(config) if c == ABL_TRACE_OFF]
+PC_PROTOCOL_READING = config["ablation"]["humanoid"]["reading"]
+PC_SHOWS_PROTOCOL = (bool(PC_PROTOCOL_RUNS) and any(r == PC_PROTOCOL_READING for _, r, _ in PC_RUNS)
+                     and all(os.path.exists(f"{data_of(d)}/run.json") for d in PC_PROTOCOL_RUNS))
+
+
+rule positive_control_gsbfn_protocol:
+    # The ablation's trace-off humanoid runs aggregated as the main runs are (from data/).
+    input:
+        data=[data_of(d) for d in PC_PROTOCOL_RUNS],
+    output:
+        summary=f"{ABL}/humanoid/{ABL_TRACE_OFF}/summary.json",
+        curves=f"{ABL}/humanoid/{ABL_TRACE_OFF}/curves.npz",
+    log:
+        f"{RESULTS}/logs/positive_control/gsbfn_protocol.log",
+    conda:
+        "../envs/gsbfn.yaml"
+    shell:
+        "gsbfn aggregate --task humanoid --runs {input.data}"
+        " --out-summary {output.summary} --out-curves {output.curves} > {log} 2>&1"
+
 
 rule positive_control_report:
     # The GSBFN main runs' summary is shown beside PPO's where their data are in data/humanoid (it is
@@ -132,7 +156,8 @@ rule positive_control_report:
         curves=f"{PC}/curves.npz",
         gsbfn_summary=[f"{RESULTS}/humanoid/summary.json"] if PC_SHOWS_GSBFN else [],
         gsbfn_map=[variant_summary(v) for v in PC_MAP_VARIANTS.values()],
-        notice=notice_for(*(["humanoid"] if PC_SHOWS_GSBFN or PC_MAP_VARIANTS else [])),
+        gsbfn_protocol=rules.positive_control_gsbfn_protocol.output.summary if PC_SHOWS_PROTOCOL else [],
+        notice=notice_for(*(["humanoid"] if PC_SHOWS_GSBFN or PC_MAP_VARIANTS or PC_SHOWS_PROTOCOL else [])),
     output:
         table=report(f"{REPORT}/positive_control.md", caption="../report/positive_control.rst",
                      category="Positive control"),
@@ -142,6 +167,8 @@ rule positive_control_report:
         gsbfn=lambda w, input: f"--gsbfn-summary {input.gsbfn_summary}" if input.gsbfn_summary else "",
         gsbfn_map=" ".join(f"--gsbfn-map {r} {v[len(gconf.HUMANOID_MAP_PREFIX):]} {variant_summary(v)}"
                            for r, v in PC_MAP_VARIANTS.items()),
+        gsbfn_protocol=lambda w, input: (f"--gsbfn-protocol {PC_PROTOCOL_READING} {input.gsbfn_protocol}"
+                                         if input.gsbfn_protocol else ""),
         note=pc_spec.map_protocol_note(config) or "",  # which protocol readings of the map PPO covers
     log:
         f"{RESULTS}/logs/positive_control/report.log",
@@ -149,7 +176,7 @@ rule positive_control_report:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn positive-control report --summary {input.summary} --curves {input.curves}"
-        " {params.gsbfn} {params.gsbfn_map} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
+        " {params.gsbfn} {params.gsbfn_map} {params.gsbfn_protocol} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
         " --out-figure {output.figure} > {log} 2>&1"
 
 

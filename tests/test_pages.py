@@ -1,10 +1,12 @@
 """The pages say what the data say: the README's generated blocks are the committed report's, the
 bottom line tallies the headline's verdicts, and the glossary defines the terms the pages use."""
 
+import json
 import re
 
+from gsbfn.pipeline.positive_control.summary import whose_failure
 from gsbfn.pipeline.readme import blocks, rebase, sync
-from gsbfn.pipeline.report import bottom_line, verdict_tally
+from gsbfn.pipeline.report import bottom_line, headline, verdict_tally
 
 HEAD = ["## The claims at a glance", "", "| claim of the paper | the paper | ours | verdict |", "|---|---|---|---|"]
 
@@ -219,3 +221,73 @@ def test_every_ledger_effect_cites_where_it_was_measured_or_says_not_measured(ro
         if not cited:
             uncited.append(row[:80])
     assert not uncited, uncited
+
+
+def test_a_gsbfn_row_that_does_not_stand_says_whose_failure_it_is_by_the_controls_under_its_reading(tmp_path):
+    """The method's where a trained control stands under the GSBFN runs' reading; the learners' where
+    only the search of the reward alone does; leaning to the model where neither does; undetermined
+    where no search ran there. A control that stands under another reading settles nothing here."""
+    def row(learner, reading, stands):
+        return {"learner": learner, "algorithm": learner, "reading": reading, "stands": stands, "behaviours": None,
+                "training": [{"max_height": 0.3}] * len(stands)}
+
+    def whose(rows):
+        (tmp_path / "s.json").write_text(json.dumps({"rows": rows}))
+        return whose_failure(tmp_path / "s.json", reading="main")
+
+    other = {"ars/rate": row("ars", "rate", [True])}  # stands, but under another reading
+    assert whose({**other, "ppo/main": row("ppo", "main", [False] * 3)}) == \
+        "whose failure: **undetermined**: no control stands the robot up under `main` (PPO 0/3)"
+    assert whose(other) == "whose failure: **undetermined**: no control ran under `main`"
+    assert whose({**other, "sac/main": row("sac", "main", [True, False]), "cma/main": row("cma", "main", [False])}) \
+        .startswith("whose failure: **the method's**, a control stands the robot up under the same reading `main` (SAC 1/2")
+    assert whose({"ppo/main": row("ppo", "main", [False]), "cma/main": row("cma", "main", [True])}) \
+        .startswith("whose failure: **the learners'**, GSBFN's among them")
+    assert whose({"ppo/main": row("ppo", "main", [False]), "cma/main": row("cma", "main", [False])}) \
+        .startswith("whose failure: **undetermined, leaning to the model**")
+
+
+def test_the_headline_s_humanoid_rows_that_fail_to_stand_name_whose_failure_and_no_other_row(tmp_path):
+    rows = {"sac/main": {"learner": "sac", "algorithm": "sac", "reading": "main", "stands": [True], "behaviours": None,
+                         "training": [{"max_height": 0.36}]}}
+    (tmp_path / "s.json").write_text(json.dumps({"rows": rows}))
+    table = "\n".join(["| claim (paper) | paper | ours (95 % interval) | AE − A (95 % interval) or test | verdict |",
+                        "|---|---|---|---|---|",
+                        "| Both methods learn to stand up | both | AE 0/20, A 0/20 | | **not reproduced** |",
+                        "| Fig. 11: fewer units | AE below A | 4163, 4086 | 77 | **no evidence**: neither method stands up |",
+                        "| Basis functions at trial 2922 | 72 | 4093 | | **not comparable**: no method named |"]).splitlines()
+    out = [line for line in headline([("humanoid", table), ("maze", table)], None, tmp_path / "s.json")
+           if line.startswith("| ")][1:]
+    owned = [line for line in out if "whose failure: **the method's**" in line]
+    assert [line.split(" | ")[0] for line in owned] == ["| humanoid: Both methods learn to stand up",
+                                                        "| humanoid: Fig. 11: fewer units"]
+    assert "(SAC 1/1) |" in owned[0] and verdict_tally(HEAD + owned)["not reproduced"] == 1
+
+
+def test_gsbfn_at_the_protocol_under_a_control_s_reading_is_a_row_and_a_sentence_of_the_control_s_page(tmp_path):
+    from gsbfn.pipeline.positive_control.summary import _gsbfn_protocol_rows, protocol_line
+
+    def method(k, n):
+        return {"success": [True] * k + [False] * (n - k), "trials": 3000, "total_steps": [590000] * n,
+                "wall_time_s": [420.0] * n, "criterion": "greedy_rollout"}
+
+    gsbfn = tmp_path / "summary.json"
+    gsbfn.write_text(json.dumps({"methods": {"a": method(0, 10), "ae": method(0, 10)}}))
+    s = {"rows": {f"{x}/{reading}": {"learner": x, "algorithm": x, "reading": reading, "stands": stands}
+                  for x, reading, stands in (("ars", "rate", [True] + [False] * 4), ("cma", "rate", [True, True]),
+                                             ("sac", "main", [True]))}}
+    rows, note = _gsbfn_protocol_rows({"rate": gsbfn})
+    assert [r.split(" | ")[:6] for r in rows] == [
+        ["| A-GSBFN (the ablation's runs without the actor trace, the paper's protocol, 3000 trials)", "`rate`",
+         "Eq. (2)'s, humanoid.agent", "—", "10", "0/10 [0.00, 0.28]"],
+        ["| AE-GSBFN (the ablation's runs without the actor trace, the paper's protocol, 3000 trials)", "`rate`",
+         "Eq. (2)'s, humanoid.agent", "—", "10", "0/10 [0.00, 0.28]"]]
+    assert f"`{gsbfn}`" in note and "(ablation.md)" in note
+    [line] = protocol_line(s, {"rate": gsbfn})
+    assert line.startswith("**GSBFN under `rate` at the paper's protocol** (3000 trials, the ablation's runs without "
+                           "the actor trace): A-GSBFN 0/10, AE-GSBFN 0/10; the controls there: ARS 1/5, CMA-ES open "
+                           "loop 2/2.")
+    assert line.endswith("under this reading too, the failure is the method's.")
+    gsbfn.write_text(json.dumps({"methods": {"a": method(1, 10), "ae": method(0, 10)}}))  # GSBFN stands once
+    assert protocol_line(s, {"rate": gsbfn})[0].endswith("CMA-ES open loop 2/2.")
+    assert protocol_line(s, None) == []

@@ -316,6 +316,9 @@ def _add_positive_control(sub):
                     help="summary.json of the GSBFN humanoid runs, shown beside PPO's if it exists")
     rp.add_argument("--gsbfn-map", nargs=3, action="append", default=[], metavar=("READING", "CELL", "SUMMARY"),
                     help="a humanoid map cell's summary.json under a control's reading (repeatable)")
+    rp.add_argument("--gsbfn-protocol", nargs=2, action="append", default=[], metavar=("READING", "SUMMARY"),
+                    help="summary.json of GSBFN runs at the paper's protocol under a control's reading "
+                         "(the ablation's humanoid runs without the actor trace; repeatable)")
     rp.add_argument("--note", default=None, help="a Markdown paragraph put first (e.g. runs still missing)")
 
 
@@ -376,11 +379,13 @@ def _positive_control(args) -> int:
             raise UsageError(f"--runs: {exc}") from None
         return 0
     if args.pc_command == "report":
-        for flag, path in (("--summary", args.summary), ("--curves", args.curves)):
+        for flag, path in (("--summary", args.summary), ("--curves", args.curves),
+                           *(("--gsbfn-protocol", Path(p)) for _, p in args.gsbfn_protocol)):
             if not path.exists():
                 raise UsageError(f"{flag} {path}: no such file")
         S.write_report(args.summary, args.curves, args.out_md, args.out_figure, gsbfn_summary=args.gsbfn_summary,
                        gsbfn_map={r: (c, Path(p)) for r, c, p in args.gsbfn_map},
+                       gsbfn_protocol={r: Path(p) for r, p in args.gsbfn_protocol},
                        note=args.note, notice=_notice(args.notice))
         return 0
     raise UsageError(f"unknown positive-control command {args.pc_command!r}")

@@ -495,15 +495,20 @@ def headline(sections: list[tuple[str, list[str]]], ladder: Path | None, control
     the rows of each task's claims table, the ladder's claim about the state's dimension, and
     whether the humanoid as modelled is learnable (the positive control's summary)."""
     L = [HEADLINE, "", "| claim of the paper | the paper | ours | verdict |", "|---|---|---|---|"]
+    whose = None
+    if control is not None:  # a humanoid row whose learners do not stand up says whose failure that is
+        from .positive_control.summary import headline_row, whose_failure
+
+        whose = whose_failure(control, reading="main")
     for task, lines in sections:
         for claim, paper, ours, diff, v in claim_rows(lines):
             ours = f"{ours}; AE − A {diff}" if diff and not diff.startswith("Fisher") else (f"{ours}; {diff}" if diff else ours)
+            if task == "humanoid" and whose and ("not reproduced" in v or "neither method stands up" in v):
+                v = f"{v}; {whose}"
             L.append(f"| {task}: {claim} | {paper} | {ours} | {v} |")
     if ladder is not None:
         L.append(ladder_claim_row(ladder))
     if control is not None:
-        from .positive_control.summary import headline_row
-
         L.append(headline_row(control))
     return L + [""]
 
@@ -567,6 +572,10 @@ def in_short(sums: dict, control: Path | None = None) -> list[str]:
         L.append(f"- **{task}** ({m['ae']['trials']} trials per run): AE-GSBFN {what} in {k['ae']}/{n['ae']} runs, "
                  f"A-GSBFN in {k['a']}/{n['a']} (Fisher p = {p:.3f}; {paper}); the actor ends with "
                  f"{units['ae']:.0f} units under AE-GSBFN and {units['a']:.0f} under A-GSBFN.")
+        if task == "humanoid" and control is not None and not any(k.values()):
+            from .positive_control.summary import whose_failure
+
+            L[-1] = f"{L[-1][:-1]}; {whose_failure(control, reading='main')}."
     if control is not None:
         from .positive_control import summary as PS
 

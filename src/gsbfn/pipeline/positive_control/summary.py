@@ -275,6 +275,43 @@ def _gsbfn_map_rows(gsbfn_map: dict | None) -> tuple[list[str], str]:
     return rows, note
 
 
+PROTOCOL_RUNS = "the ablation's runs without the actor trace, the paper's protocol"
+
+
+def _gsbfn_protocol_rows(gsbfn_protocol: dict | None) -> tuple[list[str], str]:
+    """Rows of GSBFN at the paper's protocol under a control's reading (reading -> summary.json of
+    the ablation's trace-off humanoid runs): item 6's one task, one reading, one criterion."""
+    rows, notes = [], []
+    for reading, path in sorted((gsbfn_protocol or {}).items()):
+        r, _ = _gsbfn_rows(Path(path), reading, PROTOCOL_RUNS)
+        rows += r
+        notes.append(f"`{path}`")
+    note = (f" GSBFN at the paper's protocol under a control's reading: {', '.join(notes)} "
+            "([ablation.md](ablation.md)).") if notes else ""
+    return rows, note
+
+
+def protocol_line(s: dict, gsbfn_protocol: dict | None) -> list[str]:
+    """A sentence per reading where GSBFN ran at the paper's protocol: its stand-up counts beside
+    the controls' there, and whose failure a GSBFN 0 is."""
+    R = ordered_rows(s)
+    lines = []
+    for reading, path in sorted((gsbfn_protocol or {}).items()):
+        m = json.loads(Path(path).read_text())["methods"]
+        counts = ", ".join(f"{METHOD_LABEL[x]} {sum(m[x]['success'])}/{len(m[x]['success'])}"
+                           for x in ("a", "ae") if x in m)
+        trials = m[next(iter(m))]["trials"]
+        here = [r for r in R.values() if r["reading"] == reading]
+        stood = [r for r in here if r["learner"] not in OPEN_LOOP and any(r["stands"])]
+        controls = ", ".join(f"{_label(r)} {sum(r['stands'])}/{len(r['stands'])}" for r in here)
+        line = (f"**GSBFN under `{reading}` at the paper's protocol** ({trials} trials, {PROTOCOL_RUNS.split(', ')[0]}): "
+                f"{counts}; the controls there: {controls}.")
+        if stood and not any(any(m[x]["success"]) for x in m):
+            line += " A control stands the robot up where GSBFN does not: under this reading too, the failure is the method's."
+        lines.append(line)
+    return lines
+
+
 def _reward_reading(env: dict) -> str:
     parts = [f"`{env['reward_reading']}`"]
     if "reward_scale" in env:
@@ -396,9 +433,33 @@ def headline_row(summary_path: str | Path) -> str:
             f"trained policy; the search: its best plan): {cells} | {verdict_cell} |")
 
 
+def whose_failure(summary_path: str | Path, reading: str = "main") -> str:
+    """Whose failure a GSBFN humanoid row that does not stand up is, under `reading` (the reading of
+    its runs), by the controls run there: the method's where a trained control policy stands; the
+    learners' (GSBFN among them) where only the search of the reward alone does; leaning to the
+    model where neither a learner nor the search does; undetermined where no search ran."""
+    s = json.loads(Path(summary_path).read_text())
+    R = {n: r for n, r in ordered_rows(s).items() if r["reading"] == reading}
+    cells = ", ".join(f"{_label(r)} {sum(r['stands'])}/{len(r['stands'])}" for r in R.values())
+    learned = [r for r in R.values() if r["learner"] not in OPEN_LOOP and any(r["stands"])]
+    searches = [r for r in R.values() if r["learner"] in OPEN_LOOP]
+    if learned:
+        return (f"whose failure: **the method's**, a control stands the robot up under the same reading `{reading}` "
+                f"({cells})")
+    if any(any(r["stands"]) for r in searches):
+        return (f"whose failure: **the learners'**, GSBFN's among them: no learner stands the robot up under `{reading}`, "
+                f"but a search of the reward alone does ({cells})")
+    if searches:
+        return (f"whose failure: **undetermined, leaning to the model**: under `{reading}` neither a learner nor a "
+                f"search of the reward alone stands the robot up ({cells})")
+    if R:
+        return f"whose failure: **undetermined**: no control stands the robot up under `{reading}` ({cells})"
+    return f"whose failure: **undetermined**: no control ran under `{reading}`"
+
+
 def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path | None = None,
                              figure: str | None = None, level: str = "##", note: str | None = None,
-                             gsbfn_map: dict | None = None) -> str:
+                             gsbfn_map: dict | None = None, gsbfn_protocol: dict | None = None) -> str:
     """The positive control as a Markdown section (heading `level`): what was trained, the
     stand-up rate of the trained policies per (learner, reading) with 95 % Wilson intervals and
     what the reading makes optimal for the learner's objective, what training reached (episodes
@@ -436,7 +497,7 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
                     "plan's trial, its training episodes the plans it tried."]
     if note:
         L += [note, ""]
-    L += [f"{sub} In short", ""] + [f"- {line}" for line in in_short(s)] + [""]
+    L += [f"{sub} In short", ""] + [f"- {line}" for line in in_short(s) + protocol_line(s, gsbfn_protocol)] + [""]
     if s.get("interim"):
         done = ", ".join(f"{_label(r)} `{r['reading']}` {', '.join(f'{x:,}' for x in r['env_steps'])} of "
                          f"{r['env_steps_budget']:,}" for r in R.values())
@@ -464,8 +525,9 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
                  f"{_mean(r['env_steps']) / 1e6:.2f} M | {_fmt_s(r['wall_time_s'])} |")
     grows, gnote = _gsbfn_rows(Path(gsbfn_summary) if gsbfn_summary is not None else None)
     mrows, mnote = _gsbfn_map_rows(gsbfn_map)
-    L += grows + mrows + [""]
-    gnote += mnote
+    prows, pnote = _gsbfn_protocol_rows(gsbfn_protocol)
+    L += grows + prows + mrows + [""]
+    gnote += pnote + mnote
     first = next(iter(R.values()))["env"]
     L += [f"Breast height upright l_stand = {first['l_stand']} m; stage ii needs {first['rise_height']} m "
           f"(`humanoid.env.rise_height`); standing needs |y − l_stand| ≤ {first['success_tol']} m at "
@@ -514,11 +576,11 @@ def positive_control_section(summary_path: str | Path, gsbfn_summary: str | Path
 
 def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: Path,
                  gsbfn_summary: Path | None = None, note: str | None = None, notice: str = "",
-                 gsbfn_map: dict | None = None) -> None:
+                 gsbfn_map: dict | None = None, gsbfn_protocol: dict | None = None) -> None:
     """paper_report/positive_control.md (the section on its own) and figures/positive_control.png."""
     fig_rel = os.path.relpath(Path(out_png), Path(out_md).parent)
     body = positive_control_section(summary_path, gsbfn_summary, figure=fig_rel, level="#", note=note,
-                                    gsbfn_map=gsbfn_map)
+                                    gsbfn_map=gsbfn_map, gsbfn_protocol=gsbfn_protocol)
     head, rest = body.split("\n", 1)
     summary = json.loads(Path(summary_path).read_text())
     made = ("Written while the runs trained, from their checkpoints (`gsbfn positive-control snapshot`, then "
