@@ -28,11 +28,13 @@ def subprocess_env() -> dict:
 
 
 def snakemake(root, workdir, *args, timeout=900, env=None):
-    """The workflow of this checkout, run in workdir."""
+    """The workflow of this checkout, run in workdir (started there too: an executor's own files,
+    such as the SLURM plugin's job logs and its jobs' working directory, follow where it started)."""
     import subprocess
 
     cmd = ["snakemake", "-s", str(root / "Snakefile"), "-d", str(workdir), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, env=env or subprocess_env(), timeout=timeout)
+    return subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, env=env or subprocess_env(),
+                          timeout=timeout)
 
 
 # pytest-xdist's groups (`--dist loadgroup`, pyproject's addopts), in the order they are handed out.

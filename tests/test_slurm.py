@@ -12,7 +12,9 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
+import time
 
 import pytest
 import yaml
@@ -30,7 +32,9 @@ SAME = ("trials.csv", "network.npz", "motions.npz")
 
 @pytest.fixture(scope="module")
 def cluster(root):
-    """The one-node cluster, started for these tests and stopped after them; its environment."""
+    """The one-node cluster, started anew for these tests (whatever an earlier run left in its
+    folder removed first: its database and the controller's saved jobs) and stopped after them; its
+    environment."""
     script = root / "profiles" / "slurm" / "local-cluster.sh"
     env = {**subprocess_env(), "GSBFN_SLURM_DIR": STATE, "GSBFN_SLURM_WAIT": "60"}
     if os.geteuid() != 0:
@@ -39,6 +43,8 @@ def cluster(root):
                                                                           "mariadbd", "munged")):
         pytest.skip("SLURM is not installed: apt-get install slurm-wlm slurmdbd mariadb-server munge "
                     "(bash profiles/slurm/local-cluster.sh install)")
+    subprocess.run(["bash", str(script), "stop"], env=env, capture_output=True, text=True, timeout=300)
+    shutil.rmtree(STATE, ignore_errors=True)
     up = subprocess.run(["bash", str(script), "start"], env=env, capture_output=True, text=True, timeout=600)
     if up.returncode != 0:
         pytest.fail(f"the local SLURM cluster did not start: {up.stderr[-2000:]}")
@@ -48,23 +54,25 @@ def cluster(root):
     subprocess.run(["bash", str(script), "stop"], env=env, capture_output=True, text=True, timeout=300)
 
 
-def sacct_jobs(env, since: str) -> list[dict]:
-    """Every job since `since` (its batch step for the peak memory): rule, state, elapsed, limits."""
+def sacct_jobs(env, since: str, workdir) -> list[dict]:
+    """Every job since `since` that ran in `workdir` (its batch step for the peak memory): rule,
+    state, elapsed, limits. (sacct's window also holds any job still open in accounting then.)"""
     out = subprocess.run(["sacct", "-P", "-n", "-S", since, "-o",
-                          "JobID,Comment,State,ElapsedRaw,TimelimitRaw,ReqMem,MaxRSS"],
+                          "JobID,Comment,State,ElapsedRaw,TimelimitRaw,ReqMem,MaxRSS,WorkDir"],
                          env=env, capture_output=True, text=True, check=True).stdout
     jobs: dict = {}
     for line in out.splitlines():
-        jid, comment, state, elapsed, limit, req, rss = line.split("|")
+        jid, comment, state, elapsed, limit, req, rss, where = line.split("|")
         base, _, step = jid.partition(".")
         j = jobs.setdefault(base, {"id": base, "rss_kb": 0})
         if not step:
             j.update(rule=comment.removeprefix("rule_").split("_wildcards_")[0], state=state.split()[0],
                      elapsed_s=int(elapsed or 0), limit_min=int(limit) if limit.isdigit() else None,
-                     req_mb=_mb(req))
+                     req_mb=_mb(req), workdir=where)
         elif rss:
             j["rss_kb"] = max(j["rss_kb"], _kb(rss))
-    return list(jobs.values())
+    here = os.path.realpath(workdir)
+    return [j for j in jobs.values() if j.get("workdir") and os.path.realpath(j["workdir"]) == here]
 
 
 def _kb(text: str) -> int:
@@ -97,7 +105,7 @@ def both(root, cluster, request, tmp_path_factory):
     proc = snakemake(root, remote, "--profile", str(root / "profiles" / "slurm"), *QUICK_POLL, "--configfile",
                      str(root / "configs" / "small.yaml"), env=cluster, timeout=2400)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
-    return small_run_copy, remote, sacct_jobs(cluster, since)
+    return small_run_copy, remote, sacct_jobs(cluster, since, remote)
 
 
 def test_every_training_job_ran_in_slurm_and_the_figures_are_the_local_ones(both):
@@ -160,7 +168,7 @@ def test_a_job_killed_at_its_time_limit_resumes_from_its_checkpoint(root, cluste
         proc = snakemake(root, tmp_path, target, *profile, "--set-resources", "train:runtime=1", "--configfile",
                          str(cfg), env=cluster, timeout=2400)
         assert proc.returncode != 0
-        killed = [j for j in sacct_jobs(cluster, since) if j["rule"] == "train"]
+        killed = [j for j in sacct_jobs(cluster, since, tmp_path) if j["rule"] == "train"]
         assert [j["state"] for j in killed] == ["TIMEOUT"], killed
         assert (tmp_path / "r" / "maze" / "ae" / "seed1" / "checkpoint.pkl").exists()
         assert not (tmp_path / target).exists()
@@ -184,3 +192,34 @@ def test_no_daemon_listens_beyond_the_loopback_address(cluster):
     for line in mine:
         local = line.split()[3]
         assert local.startswith("127.0.0.1:"), line
+
+
+def test_a_cluster_started_after_a_crash_runs_none_of_the_old_jobs(root, cluster, tmp_path):
+    """Daemons killed with a job running and one waiting (a machine that stops mid-run): `start`
+    brings up a cluster that neither resumes nor requeues them, and accounting shows them closed."""
+    def sbatch(*args):
+        out = subprocess.run(["sbatch", "--parsable", "-t", "5", "-o", "/dev/null", *args, "--wrap", "sleep 120"],
+                             env=cluster, cwd=tmp_path, capture_output=True, text=True, check=True).stdout
+        return out.strip().split(";")[0]
+
+    def queue() -> str:
+        return subprocess.run(["squeue", "-h", "-o", "%i %T"], env=cluster, capture_output=True, text=True,
+                              check=True).stdout
+
+    running, waiting = sbatch(), sbatch("--begin", "now+60")
+    deadline = time.monotonic() + 30
+    while f"{running} RUNNING" not in queue() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert f"{running} RUNNING" in queue() and f"{waiting} PENDING" in queue(), queue()
+    for daemon in ("slurmctld", "slurmd"):
+        os.kill(int(open(f"{STATE}/run/{daemon}.pid").read()), signal.SIGKILL)
+    subprocess.run(["pkill", "-9", "-x", "slurmstepd"])
+    subprocess.run(["pkill", "-9", "-f", "^sleep 120$"])
+    up = subprocess.run(["bash", str(root / "profiles" / "slurm" / "local-cluster.sh"), "start"],
+                        env={**cluster, "GSBFN_SLURM_DIR": STATE}, capture_output=True, text=True, timeout=600)
+    assert up.returncode == 0, up.stderr[:300] + "\n...\n" + up.stderr[-1000:]
+    assert queue().strip() == "", queue()
+    acct = subprocess.run(["sacct", "-P", "-n", "-X", "-j", f"{running},{waiting}", "-o", "JobID,State"],
+                          env=cluster, capture_output=True, text=True, check=True).stdout
+    states = dict(line.split("|") for line in acct.splitlines())  # (the waiting one had not reached accounting)
+    assert running in states and not {s.split()[0] for s in states.values()} & {"RUNNING", "PENDING", "REQUEUED"}, acct

@@ -10,7 +10,8 @@
 # Everything lives in $GSBFN_SLURM_DIR (default /tmp/gsbfn-slurm): configuration, state, logs, the
 # database; /etc/slurm/slurm.conf links to its configuration while it runs (a job's own srun looks
 # there), and `start` refuses to replace another cluster's. Every daemon listens on 127.0.0.1 only (MariaDB with --bind-address, SLURM's daemons through
-# their NodeAddr/DbdAddr and CommunicationParameters). `start` is idempotent (a running daemon is kept),
+# their NodeAddr/DbdAddr and CommunicationParameters). `start` is idempotent (a running daemon is kept;
+# a controller started anew forgets the jobs of a cluster that was killed rather than stopped),
 # and stops with the daemon's log when one does not come up within $GSBFN_SLURM_WAIT seconds (30).
 set -euo pipefail
 
@@ -34,7 +35,11 @@ wait_for() {  # wait_for WHAT LOGFILE COMMAND...: until COMMAND succeeds, or die
     exit 1
 }
 
-running() { [ -f "$RUN/$1.pid" ] && kill -0 "$(cat "$RUN/$1.pid")" 2>/dev/null; }
+running() {  # the daemon of this pid file is alive (a killed one left unreaped, a zombie, is not)
+    local state
+    [ -f "$RUN/$1.pid" ] && state=$(awk '{print $3}' "/proc/$(cat "$RUN/$1.pid")/stat" 2>/dev/null) \
+        && [ -n "$state" ] && [ "$state" != Z ]
+}
 
 install() {
     [ "$(id -u)" = 0 ] || die "install needs root (apt-get)"
@@ -145,9 +150,15 @@ start() {
         sacctmgr -i add account "$ACCOUNT" Cluster="$CLUSTER" Description="local tests" Organization=local >/dev/null
     sacctmgr -i -n show assoc format=account,user | grep -qE "^ *$ACCOUNT +root *$" || \
         sacctmgr -i add user root Account="$ACCOUNT" >/dev/null
-    running slurmctld || slurmctld -f "$ETC/slurm.conf" 2>>"$LOG/slurmctld.log"
+    # A controller that is not running starts empty (-c): the jobs of a cluster that was killed
+    # rather than stopped (its machine stopped, say) are dropped, not resumed beside the new ones
+    # (accounting ends those it had as running).
+    running slurmctld || slurmctld -c -f "$ETC/slurm.conf" 2>>"$LOG/slurmctld.log"
     wait_for slurmctld "$LOG/slurmctld.log" scontrol ping
-    running slurmd || slurmd -f "$ETC/slurm.conf" -N localhost 2>>"$LOG/slurmd.log"
+    if ! running slurmd; then
+        rm -rf "${DIR:?}/spool/d" && mkdir -p "$DIR/spool/d"  # (no job state of a killed node to recover)
+        slurmd -f "$ETC/slurm.conf" -N localhost 2>>"$LOG/slurmd.log"
+    fi
     wait_for "the node" "$LOG/slurmd.log" sh -c 'sinfo -h -N -o %T | grep -qE "^(idle|mixed|allocated)"'
     echo "local-cluster: up (state in $DIR); export SLURM_CONF=$ETC/slurm.conf"
 }
