@@ -9,6 +9,12 @@ localrules:
     ablation_humanoid_config,
 
 
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    ablation_report,
+
+
 rule ablation_cell_config:
     # The ladder's chosen cell with the factors laid over it (written when the Snakefile is read
     # wherever the ladder's choice is known: see write_ablation_configs).

@@ -1,3 +1,9 @@
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    aggregate,
+
+
 rule aggregate:
     # From the packed runs in data/ (rules/data.smk), never from results/.
     input:

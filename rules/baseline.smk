@@ -7,6 +7,13 @@ localrules:
     report_config,
 
 
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    aggregate_baseline,
+    baseline_table,
+
+
 rule report_config:
     # What the report and the baseline table read beyond the tasks' sections.
     output:

@@ -1,3 +1,10 @@
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    maze_figure,
+    humanoid_figure,
+
+
 rule maze_figure:
     # Figs. 3-7: one job per figure, drawn from the maze aggregates.
     input:

@@ -4,6 +4,12 @@
 # humanoid_map.protocol at the paper's protocol, every humanoid claim re-tested there. Every
 # reading's behaviours (the returns of sitting, falling and the scripted stand-up) are computed
 # beside its runs.
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    units,
+    humanoid_map_table,
+    humanoid_protocol_table,
 
 
 rule behaviours:

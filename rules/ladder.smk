@@ -9,6 +9,14 @@ localrules:
     ladder_rung_config,
 
 
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    ladder_select,
+    ladder_aggregate,
+    ladder_report,
+
+
 wildcard_constraints:
     rung="|".join(LADDER_RUNGS) if LADDER_RUNGS else "$^",
     cell=r"[a-z0-9][a-z0-9-]*",

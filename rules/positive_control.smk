@@ -8,6 +8,14 @@ localrules:
     positive_control_config,
 
 
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    positive_control_aggregate,
+    positive_control_gsbfn_protocol,
+    positive_control_report,
+
+
 wildcard_constraints:
     reading=r"[a-z0-9][a-z0-9-]*",
     learner=r"ppo|sac|ars|cma",

@@ -1,3 +1,11 @@
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    report,
+    costs,
+    readme,
+
+
 rule report:
     input:
         data=[p for t in TASKS for p in data_items(f"{DATA}/{t}")],  # (their config.yaml)

@@ -4,6 +4,14 @@ localrules:
     variant_config,
 
 
+# Seconds of reading and drawing: on a cluster, Snakemake runs these itself rather than queue them
+# (docs/cluster.md).
+localrules:
+    aggregate_variant,
+    sensitivity_table,
+    claim_map_table,
+
+
 rule variant_config:
     output:
         f"{SENS}/{{variant}}/{{task}}/config.yaml",
