@@ -273,7 +273,11 @@ def get_ablation_run_dirs(group):
 
 
 def get_ablation_groups():
-    return [f"{DATA}/ablation/{g}" for g in ABL_RUNGS + (["humanoid"] if ABL_HUMANOID else [])]
+    """The ablation's data groups: one per rung, and one per (method, trace level) of the humanoid,
+    so that the humanoid runs of one level (the trace-off level: GSBFN at the paper's protocol under
+    the positive control's reading) are packed and recorded whole without the other's."""
+    return [f"{DATA}/ablation/{g}" for g in ABL_RUNGS] + [
+        f"{DATA}/ablation/humanoid/{m}/{t}" for m in ab_spec.humanoid_methods(config) for t in ABL_HUMANOID]
 
 
 # Results as data (rules/data.smk): the groups of runs packed into data/, what each report reads.
@@ -368,8 +372,8 @@ def data_items(group):
         paths = get_variant_run_dirs(rel[1]) + get_variant_json(rel[1])
     elif rel[0] == "positive_control":
         paths = get_pc_group_items(rel[1], rel[2])
-    elif rel[0] == "ablation":
-        paths = get_ablation_run_dirs(rel[1])
+    elif rel[0] == "ablation":  # a rung, or a (method, trace level) of the humanoid
+        paths = [d for d in get_ablation_run_dirs(rel[1]) if os.path.relpath(d, RESULTS).startswith(f"{Path(*rel)}/")]
     elif rel[0] == "ladder":
         paths = get_rung_pack_runs(rel[1]) + get_rung_tuning_runs(rel[1]) + get_rung_json(rel[1])
     else:

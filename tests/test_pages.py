@@ -282,7 +282,7 @@ def test_gsbfn_at_the_protocol_under_a_control_s_reading_is_a_row_and_a_sentence
          "Eq. (2)'s, humanoid.agent", "—", "10", "0/10 [0.00, 0.28]"],
         ["| AE-GSBFN (the ablation's runs without the actor trace, the paper's protocol, 3000 trials)", "`rate`",
          "Eq. (2)'s, humanoid.agent", "—", "10", "0/10 [0.00, 0.28]"]]
-    assert f"`{gsbfn}`" in note and "(ablation.md)" in note
+    assert f"`{gsbfn}`" in note and "(`ablation.humanoid` in config.yaml)" in note
     [line] = protocol_line(s, {"rate": gsbfn})
     assert line.startswith("**GSBFN under `rate` at the paper's protocol** (3000 trials, the ablation's runs without "
                            "the actor trace): A-GSBFN 0/10, AE-GSBFN 0/10; the controls there: ARS 1/5, CMA-ES open "

@@ -287,7 +287,7 @@ def _gsbfn_protocol_rows(gsbfn_protocol: dict | None) -> tuple[list[str], str]:
         rows += r
         notes.append(f"`{path}`")
     note = (f" GSBFN at the paper's protocol under a control's reading: {', '.join(notes)} "
-            "([ablation.md](ablation.md)).") if notes else ""
+            "(`ablation.humanoid` in config.yaml).") if notes else ""
     return rows, note
 
 
