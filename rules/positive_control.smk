@@ -134,16 +134,17 @@ PC_MAP_VARIANTS = {r: gconf.HUMANOID_MAP_PREFIX + c for r, c in pc_spec.map_cell
 # GSBFN at the paper's protocol under a control's reading: the ablation's humanoid runs without the
 # actor trace (the paper's method; config["ablation"]["humanoid"]), once all of them are in data/.
 ABL_TRACE_OFF = next((t["name"] for t in ab_spec.trace_levels(config) if not t["on"]), None)
-PC_PROTOCOL_RUNS = [f"{ABL}/humanoid/{m}/{c}/seed{s}" for m, c, s in ab_spec.humanoid_runs(config) if c == ABL_TRACE_OFF]
+PC_PROTOCOL_GROUPS = ([f"{DATA}/ablation/humanoid/{m}/{ABL_TRACE_OFF}" for m in ab_spec.humanoid_methods(config)]
+                      if ABL_TRACE_OFF else [])
 PC_PROTOCOL_READING = config["ablation"]["humanoid"]["reading"]
-PC_SHOWS_PROTOCOL = (bool(PC_PROTOCOL_RUNS) and any(r == PC_PROTOCOL_READING for _, r, _ in PC_RUNS)
-                     and all(os.path.exists(f"{data_of(d)}/run.json") for d in PC_PROTOCOL_RUNS))
+PC_SHOWS_PROTOCOL = (bool(PC_PROTOCOL_GROUPS) and any(r == PC_PROTOCOL_READING for _, r, _ in PC_RUNS)
+                     and all(is_complete(g) for g in PC_PROTOCOL_GROUPS))
 
 
 rule positive_control_gsbfn_protocol:
     # The ablation's trace-off humanoid runs aggregated as the main runs are (from data/).
     input:
-        data=[data_of(d) for d in PC_PROTOCOL_RUNS],
+        data=[p for g in PC_PROTOCOL_GROUPS for p in data_items(g)],
     output:
         summary=f"{ABL}/humanoid/{ABL_TRACE_OFF}/summary.json",
         curves=f"{ABL}/humanoid/{ABL_TRACE_OFF}/curves.npz",
@@ -184,8 +185,8 @@ rule positive_control_report:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn positive-control report --summary {input.summary} --curves {input.curves}"
-        " {params.gsbfn} {params.gsbfn_map} {params.gsbfn_protocol} --note {params.note:q} --notice {input.notice} --out-md {output.table}"
-        " --out-figure {output.figure} > {log} 2>&1"
+        " {params.gsbfn} {params.gsbfn_map} {params.gsbfn_protocol} --note {params.note:q} --notice {input.notice}"
+        " --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
 
 
 rule positive_control:

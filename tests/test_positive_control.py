@@ -536,4 +536,3 @@ def test_learnable_under_one_reading_says_what_the_controls_did_under_main(tmp_p
     s["rows"]["ppo/main"]["stands"] = [True, False, False]
     s["verdict"] = PS.verdict(s)
     assert "Under `main`" not in PS.in_short(s)[0]  # a control stood there too
-

@@ -275,7 +275,8 @@ def _gsbfn_map_rows(gsbfn_map: dict | None) -> tuple[list[str], str]:
     return rows, note
 
 
-PROTOCOL_RUNS = "the ablation's runs without the actor trace, the paper's protocol"
+PROTOCOL_SOURCE = "the ablation's runs without the actor trace"
+PROTOCOL_RUNS = f"{PROTOCOL_SOURCE}, the paper's protocol"
 
 
 def _gsbfn_protocol_rows(gsbfn_protocol: dict | None) -> tuple[list[str], str]:
@@ -304,7 +305,7 @@ def protocol_line(s: dict, gsbfn_protocol: dict | None) -> list[str]:
         here = [r for r in R.values() if r["reading"] == reading]
         stood = [r for r in here if r["learner"] not in OPEN_LOOP and any(r["stands"])]
         controls = ", ".join(f"{_label(r)} {sum(r['stands'])}/{len(r['stands'])}" for r in here)
-        line = (f"**GSBFN under `{reading}` at the paper's protocol** ({trials} trials, {PROTOCOL_RUNS.split(', ')[0]}): "
+        line = (f"**GSBFN under `{reading}` at the paper's protocol** ({trials} trials, {PROTOCOL_SOURCE}): "
                 f"{counts}; the controls there: {controls}.")
         if stood and not any(any(m[x]["success"]) for x in m):
             line += " A control stands the robot up where GSBFN does not: under this reading too, the failure is the method's."
