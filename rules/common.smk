@@ -352,10 +352,15 @@ def prefix_of(path, rel):
 
 def pack_args(run):
     """How pack_run packs one run (its path under results/): the maze's main and grid runs with
-    their networks, the humanoid's main runs with their drawable motions, a ladder tuning run as its
-    record alone (the tuning table reads nothing else), any other run (PPO's included) whole."""
+    their networks, the humanoid's main runs with their drawable motions, a ladder tuning run and an
+    ablation run as their records alone (their tables read nothing else, and data/'s budget would
+    not hold the trials of the ablation's rung runs), but the ablation's humanoid runs without the actor trace, whose
+    trials the positive control's page reads (GSBFN at the protocol, PC_PROTOCOL_GROUPS); any other
+    run (PPO's included) whole."""
     src = f"{RESULTS}/{run}"
-    if run.startswith("ladder/") and "/tuning/" in run:
+    tuning = run.startswith("ladder/") and "/tuning/" in run
+    whole = tuple(f"{os.path.relpath(g, DATA)}/" for g in PC_PROTOCOL_GROUPS)
+    if tuning or (run.startswith("ablation/") and not run.startswith(whole)):
         return f"--runs-without-trials {src}"
     keep = {"maze": " --network", "humanoid": " --motions"}.get(Path(run).parts[0], "")
     return f"--runs {src}{keep}"

@@ -37,7 +37,6 @@ def snakemake(root, workdir, *args, timeout=900, env=None):
                           timeout=timeout)
 
 
-# pytest-xdist's groups (`--dist loadgroup`, pyproject's addopts), in the order they are handed out.
 AE_FAST = {"eps_max": 1.5, "T_erase": 20, "T_add": 10}  # eliminations within a trial, several per step
 
 
@@ -67,7 +66,13 @@ def discrete(events):
     return [(t, net, kind, uid, detail) for t, net, kind, uid, _, detail in events]
 
 
-FIRST = ("small_run", "slurm")
+# pytest-xdist's groups (`--dist loadgroup`, pyproject's addopts), in the order they are handed out:
+# the longest first (CI's --durations), so that the last ones, which a worker takes as it finishes,
+# are short; then every other file in its order; last the tests that read the small run's copy (in
+# the fast tier, a worker that took them early would wait for the small run instead of working).
+FIRST = ("small_run", "slurm", "test_ablation.py", "test_committed_data.py", "test_positive_control.py",
+         "test_pipeline.py", "test_ladder.py")
+LAST = ("small_run_copy",)
 
 
 def _group(item) -> str:
@@ -76,6 +81,8 @@ def _group(item) -> str:
         return "small_run"
     if "cluster" in names:
         return "slurm"
+    if "small_run_copy" in names:
+        return "small_run_copy"
     return item.path.name
 
 
@@ -83,13 +90,38 @@ def pytest_collection_modifyitems(config, items):
     """Which tests run together under pytest-xdist: every test that works in the small run's own
     directory (`small_run`) on one worker, so that no two Snakemake processes ever run there at
     once (the profile runs without Snakemake's lock); the tests of the one-node SLURM cluster on
-    one worker (it is started once, for the module); every other test with the rest of its file,
-    so that a module's fixture is made once. The small run's group is handed out first (it is the
-    longest), then the cluster's, then the files in their order (`--no-loadscope-reorder`)."""
+    one worker (it is started once, for the module); the tests that read the small run's copy
+    together; every other test with the rest of its file, so that a module's fixture is made once. The groups are handed out in FIRST's order, then the
+    other files in theirs (`--no-loadscope-reorder`), then LAST's, one group ahead of a worker's
+    need (one_group_ahead_scheduling)."""
     for item in items:
         item.add_marker(pytest.mark.xdist_group(_group(item)))
-    order = {g: i for i, g in enumerate(FIRST)}
+    order = {g: i for i, g in enumerate(FIRST)} | {g: len(FIRST) + 1 + i for i, g in enumerate(LAST)}
     items.sort(key=lambda item: order.get(_group(item), len(FIRST)))
+
+
+def one_group_ahead_scheduling():
+    """pytest-xdist's loadgroup scheduling, but a worker is handed its next group only once it holds
+    one test still to run (a worker needs the test after the one it runs), not while it holds two:
+    with xdist's two, a worker that ran one test of minutes and held another took a third group
+    too, which the other worker, done sooner, then waited for."""
+    from xdist.scheduler import LoadGroupScheduling
+
+    class OneGroupAhead(LoadGroupScheduling):
+        def _reschedule(self, node) -> None:
+            if (not node.shutting_down and node in self.registered_collections and self.workqueue
+                    and self._pending_of(self.assigned_work[node]) > 1):
+                return
+            super()._reschedule(node)
+
+    return OneGroupAhead
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config, log):
+    if config.getvalue("dist") == "loadgroup":
+        return one_group_ahead_scheduling()(config, log)
+    return None
 
 
 def _shared_dir(tmp_path_factory) -> Path:

@@ -130,3 +130,15 @@ def test_unknown_task_on_the_cli(tmp_path):
     proc = subprocess.run(gsbfn_cmd() + ["train", "--task", "walk", "--method", "a", "--seed", "1",
                                          "--out", str(tmp_path)], capture_output=True, text=True, env=subprocess_env())
     assert proc.returncode == 2 and "invalid choice: 'walk'" in proc.stderr
+
+
+def test_derived_configurations_are_written_as_pyyaml_s_own_dumper_writes_them(root):
+    # (config.yaml_text uses libyaml's emitter for speed: a file whose bytes moved would make every
+    # run that reads it due again)
+    assert hasattr(yaml, "CSafeDumper")
+    cfg = C.load(root / "config.yaml")
+    sections = [C.task_config(cfg, t) for t in ("maze", "humanoid")]
+    sections += [C.variant_task_config(cfg, v["name"]) for v in C.all_variants(cfg)]
+    assert len(sections) > 40
+    for s in sections:
+        assert C.yaml_text(s) == yaml.safe_dump(s, sort_keys=False, default_flow_style=None)

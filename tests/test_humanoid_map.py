@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from gsbfn.core import config as C
-from gsbfn.pipeline.humanoid_map import map_summary, outcome, unit_spread
+from gsbfn.pipeline.humanoid_map import map_summary, outcome
+from gsbfn.pipeline.units import unit_spread
 
 
 def cell(success, max_height, stage_firsts, walls=(60.0, 120.0)):

@@ -593,7 +593,7 @@ def _dispatch(args) -> int:
               + f"  (discounted; first: {table['best_discounted']})")
         return 0
     if args.command == "units":
-        from .pipeline.humanoid_map import write_unit_spread
+        from .pipeline.units import write_unit_spread
 
         write_unit_spread(args.runs, args.out)
         return 0

@@ -639,7 +639,10 @@ def variant_task_config(cfg: dict, name: str) -> dict:
 
 
 def yaml_text(data: dict) -> str:
-    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+    """yaml.safe_dump's text, by libyaml's emitter where PyYAML has it (the same bytes, about 4x
+    faster: the Snakefile writes hundreds of derived configurations each time it is read)."""
+    return yaml.dump(data, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper), sort_keys=False,
+                     default_flow_style=None)
 
 
 def write_yaml(data: dict, path: str | Path):
