@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from conftest import snakemake, subprocess_env  # (the small run, small_run and its copy small_run_copy, is conftest's)
+from gsbfn.core import config as C
 
 FIGS = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a",
         "fig8_standup", "fig9_model", "fig10_stages", "fig11_bases")
@@ -161,9 +162,15 @@ def test_a_moved_fingerprint_makes_every_rebuilt_report_say_so(root, small_run_c
 
 
 def test_another_wall_layout_plans_without_code_changes(root, tmp_path):
+    # The maze's sensitivity variants of two kinds laid over the other layout: a reading of the env
+    # and a second layout (the others change the learner or the env as the first does).
+    variants = [v for v in C.load(root / "config.yaml")["sensitivity"]["variants"]
+                if v["name"] in ("reward-as-printed", "deep-pocket")]
+    assert len(variants) == 2
     other = tmp_path / "other.yaml"
     other.write_text(yaml.safe_dump({
         "seeds": 1, "tasks": ["maze"], "results_dir": "r", "figures_dir": "f", "report_dir": "p",
+        "sensitivity": {"variants": variants},
         "maze": {"trials": 3, "layout": {"name": "zigzag", "arena": [0, 0, 6, 6], "start": [1, 1], "goal": [5, 5],
                                          "walls": [[0, 2, 4, 2], [2, 4, 6, 4]]}}}))
     proc = snakemake(root, tmp_path, "-n", "-j1", "--configfile", str(other))
@@ -172,6 +179,13 @@ def test_another_wall_layout_plans_without_code_changes(root, tmp_path):
     proc = snakemake(root, tmp_path, "-j2", "--configfile", str(other))
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "zigzag" in (tmp_path / "p" / "README.md").read_text()
+    for v in variants:
+        runs = sorted((tmp_path / "r" / "sensitivity" / v["name"] / "maze").glob("*/seed1/run.json"))
+        assert len(runs) == 2, v["name"]
+    layouts = {v["name"]: C.load_raw(tmp_path / "r" / "sensitivity" / v["name"] / "maze" / "config.yaml")["maze"]["layout"]
+               for v in variants}
+    assert layouts["reward-as-printed"]["name"] == "zigzag" and layouts["deep-pocket"]["name"] == "deep-pocket"
+    assert layouts["deep-pocket"]["arena"] == [0, 0, 6, 6]  # (laid over the other layout, not the default's)
 
 
 def test_lint_passes(root, tmp_path):
