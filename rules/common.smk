@@ -354,9 +354,9 @@ def pack_args(run):
     """How pack_run packs one run (its path under results/): the maze's main and grid runs with
     their networks, the humanoid's main runs with their drawable motions, a ladder tuning run and an
     ablation run as their records alone (their tables read nothing else, and data/'s budget would
-    not hold the trials of the ablation's rung runs), but the ablation's humanoid runs without the actor trace, whose
-    trials the positive control's page reads (GSBFN at the protocol, PC_PROTOCOL_GROUPS); any other
-    run (PPO's included) whole."""
+    not hold the trials of the ablation's rung runs), but the ablation's humanoid runs without the
+    actor trace, whose trials the positive control's page reads (GSBFN at the protocol,
+    PC_PROTOCOL_GROUPS); any other run (PPO's included) whole."""
     src = f"{RESULTS}/{run}"
     tuning = run.startswith("ladder/") and "/tuning/" in run
     whole = tuple(f"{os.path.relpath(g, DATA)}/" for g in PC_PROTOCOL_GROUPS)

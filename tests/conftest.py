@@ -91,9 +91,10 @@ def pytest_collection_modifyitems(config, items):
     directory (`small_run`) on one worker, so that no two Snakemake processes ever run there at
     once (the profile runs without Snakemake's lock); the tests of the one-node SLURM cluster on
     one worker (it is started once, for the module); the tests that read the small run's copy
-    together; every other test with the rest of its file, so that a module's fixture is made once. The groups are handed out in FIRST's order, then the
-    other files in theirs (`--no-loadscope-reorder`), then LAST's, one group ahead of a worker's
-    need (one_group_ahead_scheduling)."""
+    together; every other test with the rest of its file, so that a module's fixture is made once.
+    The groups are handed out in FIRST's order, then the other files in theirs
+    (`--no-loadscope-reorder`), then LAST's, one group ahead of a worker's need
+    (one_group_ahead_scheduling)."""
     for item in items:
         item.add_marker(pytest.mark.xdist_group(_group(item)))
     order = {g: i for i, g in enumerate(FIRST)} | {g: len(FIRST) + 1 + i for i, g in enumerate(LAST)}
