@@ -66,7 +66,7 @@ rule ablation_humanoid_train:
         recording=f"{ABL}/humanoid/{{method}}/{{cell}}/seed{{seed}}/recording.rrd",
         run=f"{ABL}/humanoid/{{method}}/{{cell}}/seed{{seed}}/run.json",
     params:
-        config_sha256=lambda w: config_sha256(ab_spec.humanoid_config(config, w.cell)),
+        config_sha256=lambda w: section_sha256(ab_spec.humanoid_config, w.cell),
     resources:
         runtime=int(10 + 3 * TRIAL_SECONDS["humanoid"] * config["humanoid"]["trials"] / 60),
         mem_mb=1000,

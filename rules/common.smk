@@ -1,4 +1,5 @@
 # Shared helpers: the validated configuration, paths, and the list of final outputs.
+import functools
 import hashlib
 import os
 import shlex
@@ -63,6 +64,20 @@ def config_sha256(section):
     when the Snakefile is read (write_derived_configs), so that its fresh mtime in a fresh clone does
     not make the runs already packed in data/ due again; a changed section retrains (params trigger)."""
     return hashlib.sha256(gconf.yaml_text(section).encode()).hexdigest()
+
+
+@functools.cache
+def derived_section(make, *args):
+    """make(config, *args) (a run group's configuration section: gconf.variant_task_config, ...),
+    made once per Snakemake start for each (make, args). (Read only: it is shared.)"""
+    return make(config, *args)
+
+
+@functools.cache
+def section_sha256(make, *args):
+    """config_sha256 of derived_section(make, *args), once per start: every job of a run group asks
+    for it when the DAG is built (some 3,500 jobs for the default `paper`)."""
+    return config_sha256(derived_section(make, *args))
 
 
 def get_run_dirs(task):
@@ -526,7 +541,7 @@ def write_derived_configs():
     for t in TASKS:
         gconf.write_yaml_if_changed(gconf.task_config(config, t), f"{RESULTS}/{t}/config.yaml")
     for name, v in VARIANTS.items():
-        gconf.write_yaml_if_changed(gconf.variant_task_config(config, name), f"{SENS}/{name}/{v['task']}/config.yaml")
+        gconf.write_yaml_if_changed(derived_section(gconf.variant_task_config, name), f"{SENS}/{name}/{v['task']}/config.yaml")
     for learner, reading, _ in PC_RUNS:
         gconf.write_yaml_if_changed(pc_spec.run_config(config, reading, learner), f"{PC}/{learner}/{reading}/config.yaml")
     cells = {}  # (a cell's configuration is the same on every rung)

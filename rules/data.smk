@@ -147,7 +147,7 @@ rule example_humanoid_recording:
         f"{DATA}/recordings/humanoid-{{method}}-seed{{seed}}.rrd",
     params:
         trials=EXAMPLES["humanoid_trials"],
-        config_sha256=config_sha256(gconf.task_config(config, "humanoid")) if "humanoid" in TASKS else "",
+        config_sha256=section_sha256(gconf.task_config, "humanoid") if "humanoid" in TASKS else "",
         run=lambda w: f"{RESULTS}/examples/humanoid/{w.method}/seed{w.seed}",
     log:
         f"{RESULTS}/logs/data/example_humanoid_{{method}}_seed{{seed}}.log",

@@ -18,7 +18,7 @@ rule behaviours:
     output:
         f"{SENS}/{{variant}}/humanoid/behaviours.json",
     params:
-        config_sha256=lambda w: config_sha256(gconf.variant_task_config(config, w.variant)),
+        config_sha256=lambda w: section_sha256(gconf.variant_task_config, w.variant),
     log:
         f"{RESULTS}/logs/humanoid_map/behaviours_{{variant}}.log",
     benchmark:
@@ -35,7 +35,7 @@ use rule behaviours as behaviours_main with:
     output:
         f"{RESULTS}/humanoid/behaviours.json",
     params:
-        config_sha256=config_sha256(gconf.task_config(config, "humanoid")) if "humanoid" in TASKS else "",
+        config_sha256=section_sha256(gconf.task_config, "humanoid") if "humanoid" in TASKS else "",
     log:
         f"{RESULTS}/logs/humanoid_map/behaviours_main.log",
     benchmark:

@@ -42,7 +42,7 @@ rule ladder_tune:
         run=f"{LADDER}/{{rung}}/tuning/{{method}}/{{cell}}/seed{{seed}}/run.json",
     params:
         steps=lambda w: get_rung(w.rung)["tuning_budget"],
-        config_sha256=lambda w: config_sha256(gconf.ladder_cell_config(config, w.method, w.cell)),
+        config_sha256=lambda w: section_sha256(gconf.ladder_cell_config, w.method, w.cell),
     resources:
         runtime=lambda w: get_ladder_runtime(w.rung, "tuning_budget"),
         mem_mb=1000,
@@ -111,7 +111,7 @@ rule ladder_random:
     input:
         config=ancient(f"{LADDER}/{{rung}}/config.yaml"),
     params:
-        config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
+        config_sha256=lambda w: section_sha256(gconf.ladder_rung_config, w.rung),
     output:
         f"{LADDER}/{{rung}}/random.json",
     log:
@@ -128,7 +128,7 @@ rule ladder_idle:
     input:
         config=ancient(f"{LADDER}/{{rung}}/config.yaml"),
     params:
-        config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
+        config_sha256=lambda w: section_sha256(gconf.ladder_rung_config, w.rung),
     output:
         f"{LADDER}/{{rung}}/idle.json",
     log:
@@ -155,7 +155,7 @@ rule ladder_ppo:
     input:
         config=ancient(f"{LADDER}/{{rung}}/config.yaml"),  # (see config_sha256)
     params:
-        config_sha256=lambda w: config_sha256(gconf.ladder_rung_config(config, w.rung)),
+        config_sha256=lambda w: section_sha256(gconf.ladder_rung_config, w.rung),
     output:
         episodes=f"{LADDER}/{{rung}}/ppo/seed{{seed}}/episodes.csv",
         evaluation=f"{LADDER}/{{rung}}/ppo/seed{{seed}}/evaluation.json",

@@ -62,7 +62,7 @@ rule positive_control_train:
         model=f"{PC}/{{learner}}/{{reading}}/seed{{seed}}/model.zip",
         run=f"{PC}/{{learner}}/{{reading}}/seed{{seed}}/run.json",
     params:
-        config_sha256=lambda w: config_sha256(pc_spec.run_config(config, w.reading, w.learner)),
+        config_sha256=lambda w: section_sha256(pc_spec.run_config, w.reading, w.learner),
     threads: 1
     resources:
         runtime=get_pc_runtime,
@@ -89,7 +89,7 @@ rule positive_control_open_loop:
         plan=f"{PC}/cma/{{reading}}/seed{{seed}}/plan.json",
         run=f"{PC}/cma/{{reading}}/seed{{seed}}/run.json",
     params:
-        config_sha256=lambda w: config_sha256(pc_spec.run_config(config, w.reading, "cma")),
+        config_sha256=lambda w: section_sha256(pc_spec.run_config, w.reading, "cma"),
     threads: 1
     resources:
         runtime=lambda w: get_pc_runtime(w, learner="cma"),

@@ -16,7 +16,7 @@ rule variant_config:
     output:
         f"{SENS}/{{variant}}/{{task}}/config.yaml",
     params:
-        section=lambda w: gconf.variant_task_config(config, w.variant),
+        section=lambda w: derived_section(gconf.variant_task_config, w.variant),
     log:
         f"{RESULTS}/logs/sensitivity/{{variant}}_{{task}}_config.log",
     run:
@@ -27,7 +27,7 @@ use rule train as train_variant with:
     input:
         config=ancient(f"{SENS}/{{variant}}/{{task}}/config.yaml"),
     params:
-        config_sha256=lambda w: config_sha256(gconf.variant_task_config(config, w.variant)),
+        config_sha256=lambda w: section_sha256(gconf.variant_task_config, w.variant),
     output:
         trials=f"{SENS}/{{variant}}/{{task}}/{{method}}/seed{{seed}}/trials.csv",
         network=f"{SENS}/{{variant}}/{{task}}/{{method}}/seed{{seed}}/network.npz",

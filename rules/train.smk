@@ -25,7 +25,7 @@ rule train:
         recording=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/recording.rrd",
         run=f"{RESULTS}/{{task}}/{{method}}/seed{{seed}}/run.json",
     params:
-        config_sha256=lambda w: config_sha256(gconf.task_config(config, w.task)),
+        config_sha256=lambda w: section_sha256(gconf.task_config, w.task),
     resources:
         runtime=get_train_runtime,
         mem_mb=1000,  # measured peak RSS of a training job: at most about 415 MB (3000 humanoid trials)

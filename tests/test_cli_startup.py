@@ -32,9 +32,25 @@ def _heavy_imports(argv) -> list[str]:
 
 
 def test_the_figure_names_are_the_registry_s():
-    from gsbfn.pipeline.figures import FIGURES
+    from gsbfn.pipeline.figures import FAMILY, figure
 
-    assert sorted(cli.FIGURE_NAMES) == sorted(FIGURES) and len(set(cli.FIGURE_NAMES)) == len(cli.FIGURE_NAMES)
+    assert sorted(cli.FIGURE_NAMES) == sorted(FAMILY) and len(set(cli.FIGURE_NAMES)) == len(cli.FIGURE_NAMES)
+    assert all(figure(name).__name__ == name for name in FAMILY)
+
+
+def test_a_maze_figure_and_the_pages_import_no_dart():
+    """The figures' common module (which every page and table imports) and a maze figure load
+    neither DART, numba nor the humanoid's figures; a humanoid figure does (so that this can fail)."""
+    probe = ("import json, sys; from gsbfn.pipeline.figures import figure; import gsbfn.pipeline.report; "
+             "figure(sys.argv[1]); print(json.dumps([m for m in ('dartpy', 'numba', 'gsbfn.pipeline.figures.humanoid') "
+             "if m in sys.modules]))")
+    loaded = {}
+    for name in ("fig4_reward", "fig8_standup"):
+        proc = subprocess.run([sys.executable, "-c", probe, name], capture_output=True, text=True, env=subprocess_env(),
+                              timeout=300)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        loaded[name] = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert loaded == {"fig4_reward": [], "fig8_standup": ["dartpy", "numba", "gsbfn.pipeline.figures.humanoid"]}
 
 
 def test_train_help_imports_no_task_and_no_dart():

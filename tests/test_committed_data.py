@@ -53,7 +53,10 @@ def test_committed_figures_and_reports_are_rebuilt_from_committed_data(root, tmp
     for f in committed:
         (copy / f).unlink()
     start = time.monotonic()
-    proc = snakemake(copy, copy, "-j2", "paper", timeout=900)
+    # The checkout's Snakefile and code (the copy's files, byte for byte) on the copy's data/ and
+    # config.yaml: the code's numba cache is warm there, a copy's would compile every kernel again
+    # (about 40 s of CPU in the fingerprints' runs) for nothing this test checks.
+    proc = snakemake(root, copy, "-j2", "paper", timeout=900)
     elapsed = time.monotonic() - start
     log = proc.stdout + proc.stderr
     if proc.returncode != 0 and "snakemake paper rebuilds from data/, which lacks" in log:

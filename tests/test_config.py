@@ -142,3 +142,30 @@ def test_derived_configurations_are_written_as_pyyaml_s_own_dumper_writes_them(r
     assert len(sections) > 40
     for s in sections:
         assert C.yaml_text(s) == yaml.safe_dump(s, sort_keys=False, default_flow_style=None)
+
+
+def test_a_task_section_alone_is_resolved_as_the_whole_configuration_resolves_it(root):
+    # Every variant's section (the maze's and the humanoid's, as config.yaml and the small configuration
+    # lay them over the main ones) and sections the schema or the semantic checks refuse: the same
+    # section, defaults filled, or the same message, as resolve() of a configuration holding it.
+    sections = []
+    for f in ("config.yaml", "configs/small.yaml"):
+        cfg = C.resolve(C.load_raw(root / f))
+        sections += [(v["task"], C._deep_merge(cfg[v["task"]], v["set"])) for v in C.all_variants(cfg)]
+    assert {t for t, _ in sections} == {"maze", "humanoid"}
+    bad = [("maze", {"agent": {"gamma": 2}}), ("maze", {"agent": {"gamma": 2, "beta": -1}}), ("maze", {"nope": 1}),
+           ("maze", {"layout": {"start": [100, 1]}}), ("humanoid", {"network": {"shape": [1, 2]}}),
+           ("humanoid", {"env": {"l_down": 9}}), ("humanoid", {"agent": "x"}), ("humanoid", "x")]
+
+    def outcome(f, *args):
+        try:
+            return f(*args)
+        except C.ConfigError as exc:
+            return str(exc)
+
+    for task, section in sections + bad:
+        whole = outcome(lambda: C.resolve({task: section})[task])
+        assert outcome(C.resolve_task_section, task, section) == whole
+    assert all(isinstance(outcome(C.resolve_task_section, t, s), str) for t, s in bad)  # (each was refused)
+    with pytest.raises(C.ConfigError, match="task 'ladder'; allowed: maze, humanoid"):
+        C.resolve_task_section("ladder", {})

@@ -40,7 +40,7 @@ class UsageError(ValueError):
     """A command-line argument is wrong."""
 
 
-# The names of figures.FIGURES, written out so that the parser does not import every figure
+# The names of figures.FAMILY, written out so that the parser does not import every figure
 # module (the humanoid's imports DART); tests/test_cli_startup.py checks them against it.
 FIGURE_NAMES = ("fig3_maze", "fig4_reward", "fig5_steps", "fig6_bases_ae", "fig7_bases_a", "fig8_standup",
                 "fig9_model", "fig10_stages", "fig11_bases")
@@ -552,10 +552,10 @@ def _dispatch(args) -> int:
         aggregate(args.task, args.runs, args.out_summary, args.out_curves)
         return 0
     if args.command == "figure":
-        from .pipeline.figures import FIGURES
+        from .pipeline.figures import figure
 
         cfg = C.load(args.config)
-        FIGURES[args.name](cfg=cfg, summary=args.summary, curves=args.curves, out=args.out)
+        figure(args.name)(cfg=cfg, summary=args.summary, curves=args.curves, out=args.out)
         return 0
     if args.command == "report":
         from .pipeline.report import write_report

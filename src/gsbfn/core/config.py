@@ -86,11 +86,21 @@ def allowed(sub: dict) -> str:
 LEAF_CHECKS = ("type", "enum", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum")
 
 
-def _message(err: jsonschema.ValidationError) -> str:
-    """One error's line: where, the value, and what is allowed there."""
+def _message(err: jsonschema.ValidationError, section: str = "") -> str:
+    """One error's line: where (inside `section`, if the error is of one section's validator), the
+    value, and what is allowed there."""
     if err.validator in LEAF_CHECKS and isinstance(err.schema, dict):
-        return f"{_where(err)}: {err.instance!r} is not allowed; allowed: {allowed(err.schema)}"
-    return f"{_where(err)}: {err.message}"
+        return f"{_where(err, section)}: {err.instance!r} is not allowed; allowed: {allowed(err.schema)}"
+    return f"{_where(err, section)}: {err.message}"
+
+
+def _raise_invalid(errors, section: str = ""):
+    """ConfigError listing the schema's errors (none: nothing), as resolve() words them."""
+    lines = [_message(e, section) for e in sorted(errors, key=lambda e: list(e.absolute_path))]
+    if len(lines) == 1:
+        raise ConfigError(f"invalid configuration: {lines[0]}")
+    if lines:
+        raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines))
 
 
 def _deep_merge(base: dict, over: dict) -> dict:
@@ -123,33 +133,40 @@ def _fill_defaults(instance, sch: dict, root: dict):
             _fill_defaults(instance[key], sub, root)
 
 
-def _where(err: jsonschema.ValidationError) -> str:
-    return ".".join(str(p) for p in err.absolute_path) or "(top level)"
+def _where(err: jsonschema.ValidationError, section: str = "") -> str:
+    return ".".join([section] * bool(section) + [str(p) for p in err.absolute_path]) or "(top level)"
 
 
-def resolve(raw: dict | None, check_maps: bool = True) -> dict:
-    """Validate a (possibly partial) configuration and return it with every default filled in
-    (check_maps=False: without trying each claim-map value and humanoid-map cell, as when
-    checking one of them)."""
+def resolve(raw: dict | None) -> dict:
+    """Validate a (possibly partial) configuration and return it with every default filled in."""
     cfg = copy.deepcopy(raw) if raw is not None else {}
     if not isinstance(cfg, dict):
         raise ConfigError(f"the configuration must be a mapping of keys, got {type(cfg).__name__}")
     sch = _schema()  # (read only here)
     _fill_defaults(cfg, sch, sch)
-    errors = sorted(_validator().iter_errors(cfg), key=lambda e: list(e.absolute_path))
-    if errors:
-        lines = [_message(e) for e in errors]
-        if len(lines) == 1:
-            raise ConfigError(f"invalid configuration: {lines[0]}")
-        raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines))
+    _raise_invalid(_validator().iter_errors(cfg))
     _check_semantics(cfg)
     names = [v["name"] for v in cfg["sensitivity"]["variants"]]
     if len(set(names)) != len(names):
         raise ConfigError(f"sensitivity.variants: names must be unique, got {names}")
-    if check_maps:
-        _check_claim_maps(cfg)
-        _check_humanoid_map(cfg)
+    _check_claim_maps(cfg)
+    _check_humanoid_map(cfg)
     return cfg
+
+
+def resolve_task_section(task: str, section: dict) -> dict:
+    """One task's section with every default filled in, validated as resolve() validates it in a
+    whole configuration (the same checks and messages: the other sections would be defaults) without
+    resolving the whole one: what a variant, a claim-map value or a control's reading changes is its
+    task's section, and the Snakefile checks some fifty of them each time it is read."""
+    if task not in TASKS:
+        raise ConfigError(f"task {task!r}; allowed: {', '.join(TASKS)}")
+    out = copy.deepcopy(section)
+    sch = _schema()
+    _fill_defaults(out, sch["properties"][task], sch)
+    _raise_invalid(_section_validator(task).iter_errors(out), task)
+    (_check_maze_semantics if task == "maze" else _check_humanoid_semantics)(out)
+    return out
 
 
 def _check_humanoid_map(cfg: dict):
@@ -195,7 +212,7 @@ def _check_claim_maps(cfg: dict):
                 if (key, canonical(val)) in valid or val == current:
                     continue
                 try:
-                    resolve({task: _deep_merge(cfg[task], _nested([(key, val)]))}, check_maps=False)
+                    resolve_task_section(task, _deep_merge(cfg[task], _nested([(key, val)])))
                 except ConfigError as exc:
                     raise ConfigError(f"{where}.{axis}.values: {val!r} is not a valid {task}.{key}: "
                                       f"{str(exc).splitlines()[-1].strip()}") from None
@@ -308,7 +325,17 @@ def _collinear_overlap(s1, s2) -> bool:
 
 def _check_semantics(cfg: dict):
     """Checks a JSON schema cannot express."""
-    m = cfg["maze"]
+    _check_maze_semantics(cfg["maze"])
+    _check_humanoid_semantics(cfg["humanoid"])
+    _check_ladder(cfg["ladder"])
+    for i, (lo, hi) in enumerate(cfg["baseline"]["humanoid_box"]):
+        if not lo < hi:
+            raise ConfigError(f"baseline.humanoid_box[{i}]: [{lo}, {hi}] must have low < high "
+                              f"(the range of state entry {i} of Eq. 15)")
+
+
+def _check_maze_semantics(m: dict):
+    """The maze section's checks a JSON schema cannot express."""
     lay = m["layout"]
     x0, y0, x1, y1 = lay["arena"]
     if not (x0 < x1 and y0 < y1):
@@ -333,12 +360,6 @@ def _check_semantics(cfg: dict):
         raise ConfigError(f"maze.layout.goal_radius: {lay['goal_radius']} reaches S: the maze would be solved at the start")
     if len(m["network"]["shape"]) != 2:
         raise ConfigError(f"maze.network.shape: {m['network']['shape']} needs 2 entries, one per state dimension")
-    _check_humanoid_semantics(cfg["humanoid"])
-    _check_ladder(cfg["ladder"])
-    for i, (lo, hi) in enumerate(cfg["baseline"]["humanoid_box"]):
-        if not lo < hi:
-            raise ConfigError(f"baseline.humanoid_box[{i}]: [{lo}, {hi}] must have low < high "
-                              f"(the range of state entry {i} of Eq. 15)")
 
 
 def _check_ladder(lad: dict):
@@ -633,7 +654,7 @@ def variant_task_config(cfg: dict, name: str) -> dict:
     v = variant(cfg, name)
     merged = _deep_merge(cfg[v["task"]], v["set"])
     try:
-        return task_config(resolve({v["task"]: merged}, check_maps=False), v["task"])
+        return {v["task"]: resolve_task_section(v["task"], merged)}
     except ConfigError as exc:
         raise ConfigError(f"sensitivity variant {name!r}: {exc}") from None
 

@@ -1,6 +1,8 @@
 """Intervals and tests for the report: arrays in, numbers out (scipy.stats underneath).
 
 Every resampling takes an explicit seed, so the report is the same each time it is written.
+scipy.stats is imported by the functions that use it (about a second of CPU to import): every figure
+and page job imports this module, few of them compute an interval.
 """
 
 from __future__ import annotations
@@ -8,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 CONFIDENCE = 0.95
 
@@ -25,12 +26,16 @@ class Estimate:
 
 def success_interval(k: int, n: int) -> Estimate:
     """k successes of n runs: the rate with its 95 % Wilson score interval."""
+    from scipy import stats
+
     ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=CONFIDENCE, method="wilson")
     return Estimate(k / n, float(ci.low), float(ci.high))
 
 
 def fisher_two_sided(k1: int, n1: int, k2: int, n2: int) -> float:
     """Two-sided p of Fisher's exact test of k1/n1 against k2/n2."""
+    from scipy import stats
+
     return float(stats.fisher_exact([[k1, n1 - k1], [k2, n2 - k2]], alternative="two-sided").pvalue)
 
 
@@ -39,6 +44,8 @@ def mean_interval(x, seed: int = 0) -> Estimate:
     x = np.asarray(x, dtype=float)
     if len(x) < 2 or np.all(x == x[0]):
         return Estimate(float(x.mean()), float(x.mean()), float(x.mean()))
+    from scipy import stats
+
     res = stats.bootstrap((x,), np.mean, confidence_level=CONFIDENCE, n_resamples=10_000, method="percentile",
                           rng=np.random.default_rng(seed))
     return Estimate(float(x.mean()), float(res.confidence_interval.low), float(res.confidence_interval.high))
@@ -50,6 +57,8 @@ def difference_interval(x, y, seed: int = 0) -> Estimate:
     diff = float(x.mean() - y.mean())
     if len(x) < 2 or len(y) < 2 or (np.all(x == x[0]) and np.all(y == y[0])):
         return Estimate(diff, diff, diff)
+    from scipy import stats
+
     res = stats.bootstrap((x, y), lambda a, b: np.mean(a) - np.mean(b), confidence_level=CONFIDENCE,
                           n_resamples=10_000, method="percentile", rng=np.random.default_rng(seed))
     return Estimate(diff, float(res.confidence_interval.low), float(res.confidence_interval.high))

@@ -58,7 +58,7 @@ def reading_task_config(cfg: dict, name: str) -> dict:
     r = reading(cfg, name)
     merged = C._deep_merge(cfg["humanoid"], r["set"])
     try:
-        return C.resolve({"humanoid": merged}, check_maps=False)["humanoid"]
+        return C.resolve_task_section("humanoid", merged)
     except C.ConfigError as exc:
         raise C.ConfigError(f"positive_control.readings[{name}].set does not give a valid humanoid section: "
                             f"{exc}") from None
