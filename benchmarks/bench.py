@@ -25,7 +25,9 @@ Sections:
   humanoid_training_run
                   a humanoid `train` run (100 trials; --quick: 10) as training_run;
   startup         the wall time of `gsbfn train --task maze --trials 1` (and of `--help`) in a fresh
-                  process, and which heavy modules it imported (python -X importtime).
+                  process, and which heavy modules it imported (python -X importtime);
+  workflow_start  the CPU and wall time of `snakemake -n` for config.yaml and configs/small.yaml in a
+                  fresh directory: what every workflow test and every cluster job pays first.
 
 Times are medians (and minima) over repeats of time.perf_counter around many steps. The machine
 may be shared (its core count and load average are recorded): compare numbers of one results
@@ -571,8 +573,50 @@ def startup(quick: bool, repeats: int | None = None) -> dict:
                     + ", ".join(HEAVY_MODULES) + " with their cumulative import time"}
 
 
+# ---------------------------------------------------------------------- a workflow's start
+REPO = Path(__file__).resolve().parent.parent
+# (label, arguments): the default target of config.yaml over the checkout's data/, and of the small configuration
+WORKFLOW_STARTS = (("config.yaml over data/", ("--configfile", str(REPO / "config.yaml"), "--config",
+                                               f"data_dir={REPO / 'data'}")),
+                   ("the small configuration", ("--configfile", str(REPO / "configs" / "small.yaml"))))
+
+
+def _cpu_of_children() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def workflow_start(quick: bool, repeats: int | None = None, starts: tuple = WORKFLOW_STARTS) -> dict:
+    """What every test and every cluster job pays before its first job: `snakemake -n` (read the
+    Snakefile, validate the configuration, build the DAG) in a directory of its own."""
+    repeats = repeats or (1 if quick else 3)
+    rows = []
+    for label, args in starts:
+        cpu, wall = [], []
+        for _ in range(repeats):
+            with tempfile.TemporaryDirectory() as tmp:
+                c0, t0 = _cpu_of_children(), time.perf_counter()
+                subprocess.run([sys.executable, "-m", "snakemake", "-n", "-j1", "-s", str(REPO / "Snakefile"), "-d", tmp,
+                                *args], cwd=REPO, capture_output=True, text=True, check=True)
+                wall.append(time.perf_counter() - t0)
+                cpu.append(_cpu_of_children() - c0)
+        rows.append({"start": label, "args": " ".join(["snakemake -n -j1", *args]).replace(str(REPO) + "/", ""),
+                     "repeats": repeats, "cpu_s": round(float(np.median(cpu)), 2), "min_cpu_s": round(min(cpu), 2),
+                     "wall_s": round(float(np.median(wall)), 2)})
+    lines = ["| dry run | CPU s, median (min) | wall s, median |", "|---|---|---|"]
+    lines += [f"| `{r['args']}` ({r['start']}) | {r['cpu_s']:.2f} ({r['min_cpu_s']:.2f}) | {r['wall_s']:.2f} |"
+              for r in rows]
+    return {"title": "A workflow's start: Snakemake's dry run in a fresh directory", "rows": rows,
+            "table": "\n".join(lines),
+            "note": f"{repeats} runs each in a new working directory without results (config.yaml's reads the "
+                    "checkout's data/, so its packed runs are not planned again); CPU: user + system seconds of "
+                    "the process (less disturbed by other work than the wall time)"}
+
+
 SECTIONS = (maze_step_cost, growth, training_run, humanoid_step_cost, humanoid_overhead, humanoid_training_run,
-            startup)
+            startup, workflow_start)
 
 
 # ---------------------------------------------------------------------- driver

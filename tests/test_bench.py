@@ -66,3 +66,12 @@ def test_imported_modules_reads_an_importtime_log():
            "import time:       120 |        120 |   numpy._core\n"
            "import time:      5000 |     250000 | numpy\n")
     assert bench.imported_modules(log) == {"numpy._core": 0.00012, "numpy": 0.25}
+
+
+def test_workflow_start_reports_the_cpu_of_a_dry_run():
+    small = bench.WORKFLOW_STARTS[1:]
+    res = bench.workflow_start(True, starts=small)
+    (row,) = res["rows"]
+    assert row["repeats"] == 1 and row["args"] == "snakemake -n -j1 --configfile configs/small.yaml"
+    assert 0 < row["min_cpu_s"] <= row["cpu_s"] and row["wall_s"] > 0
+    assert res["table"].count("\n") == 2 and "`snakemake -n -j1 --configfile configs/small.yaml`" in res["table"]
