@@ -87,6 +87,7 @@ SETTINGS = {
     ("docs/determinism.md", "[3.5, 4.0]"): "a bad goal in an example error message",
     ("docs/humanoid.md", "2.5 s"): "positive_control.cma.horizon_s (config.yaml)",
     ("docs/development.md", "10 minutes"): "the fast tier's budget (its time: printed by .ci/run)",
+    ("README.md", "10 minutes"): "the fast tier's budget, as above",
 }
 
 
