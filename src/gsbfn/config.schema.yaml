@@ -791,7 +791,7 @@ properties:
           - {learner: cma, reading: main, seeds: 1}
           - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
           - {learner: sac, reading: rate-gl-s-dmax, seeds: 1}
-          - {learner: sac, reading: main, seeds: 3}
+          - {learner: sac, reading: main, seeds: 5}
   ladder:
     description: >
       `gsbfn train --env ID` and `snakemake -j2 ladder` (paper_report/ladder.md): A-GSBFN and
