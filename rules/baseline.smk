@@ -55,8 +55,8 @@ rule baseline_table:
         f"{RESULTS}/logs/baseline_table.log",
     run:
         from gsbfn.pipeline.baseline import write_baseline
-        write_baseline(gconf.load_many([f"{DATA}/maze/config.yaml", input.config]), input.main, input.grid,
-                       output.table, output.figure, notice=notice_of(input))
+        drawn(write_baseline, gconf.load_many([f"{DATA}/maze/config.yaml", input.config]), input.main, input.grid,
+              output.table, output.figure, notice=notice_of(input))
 
 
 rule baseline:

@@ -4,6 +4,7 @@ import hashlib
 import os
 import shlex
 import sys
+import threading
 from pathlib import Path
 
 SRC = str(Path(workflow.basedir) / "src")
@@ -365,20 +366,41 @@ def prefix_of(path, rel):
     return path[: len(path) - len(rel)].rstrip(os.sep)
 
 
-def pack_args(run):
-    """How pack_run packs one run (its path under results/): the maze's main and grid runs with
-    their networks, the humanoid's main runs with their drawable motions, a ladder tuning run and an
-    ablation run as their records alone (their tables read nothing else, and data/'s budget would
-    not hold the trials of the ablation's rung runs), but the ablation's humanoid runs without the
-    actor trace, whose trials the positive control's page reads (GSBFN at the protocol,
-    PC_PROTOCOL_GROUPS); any other run (PPO's included) whole."""
+def pack_how(run):
+    """How pack_run packs one run (its path under results/), as gsbfn.pipeline.data.pack's keyword
+    arguments: the maze's main and grid runs with their networks, the humanoid's main runs with
+    their drawable motions, a ladder tuning run and an ablation run as their records alone (their
+    tables read nothing else, and data/'s budget would not hold the trials of the ablation's rung
+    runs), but the ablation's humanoid runs without the actor trace, whose trials the positive
+    control's page reads (GSBFN at the protocol, PC_PROTOCOL_GROUPS); any other run (PPO's
+    included) whole."""
     src = f"{RESULTS}/{run}"
     tuning = run.startswith("ladder/") and "/tuning/" in run
     whole = tuple(f"{os.path.relpath(g, DATA)}/" for g in PC_PROTOCOL_GROUPS)
     if tuning or (run.startswith("ablation/") and not run.startswith(whole)):
-        return f"--runs-without-trials {src}"
-    keep = {"maze": " --network", "humanoid": " --motions"}.get(Path(run).parts[0], "")
-    return f"--runs {src}{keep}"
+        return {"runs_without_trials": [src]}
+    task = Path(run).parts[0]
+    return {"runs": [src], "network": task == "maze", "motions": task == "humanoid"}
+
+
+_DRAWING = threading.Lock()
+
+
+def drawn(write, *args, **kwargs):
+    """write(*args, **kwargs) by a run: job that draws a figure (baseline_table, humanoid_map_table):
+    such jobs run in Snakemake's threads (profiles/default: force-use-threads), and pyplot's figures
+    and settings are global, so they draw one at a time."""
+    with _DRAWING:
+        return write(*args, **kwargs)
+
+
+def pack_here(log, results, data, runs=(), **how):
+    """`gsbfn pack` in Snakemake's own process (pack_run, pack_file): a pack is milliseconds of work
+    after half a second of a new process's imports, and every run and small result is packed."""
+    from gsbfn.pipeline.data import pack
+
+    written = pack(results, data, runs, **how)
+    Path(log).write_text("".join(f"packed {p}\n" for p in written))
 
 
 def data_items(group):

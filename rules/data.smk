@@ -28,13 +28,11 @@ rule pack_run:
     params:
         results=lambda w, input: prefix_of(input[0], f"{w.run}/run.json"),
         data=lambda w, output: prefix_of(output[0], w.run),
-        args=lambda w: pack_args(w.run),
+        how=lambda w: pack_how(w.run),
     log:
         f"{RESULTS}/logs/data/pack/{{run}}.log",
-    conda:
-        "../envs/gsbfn.yaml"
-    shell:
-        "gsbfn pack --group {params.results} --out {params.data} {params.args} > {log} 2>&1"
+    run:
+        pack_here(log[0], params.results, params.data, **params.how)
 
 
 rule pack_file:
@@ -53,10 +51,8 @@ rule pack_file:
         data=lambda w, output: prefix_of(output[0], w.path),
     log:
         f"{RESULTS}/logs/data/pack/{{path}}.log",
-    conda:
-        "../envs/gsbfn.yaml"
-    shell:
-        "gsbfn pack --group {params.results} --out {params.data} --files {input} > {log} 2>&1"
+    run:
+        pack_here(log[0], params.results, params.data, files=[input[0]])
 
 
 rule data_fingerprint:

@@ -74,8 +74,8 @@ rule humanoid_map_table:
         f"{RESULTS}/logs/humanoid_map/table.log",
     run:
         from gsbfn.pipeline.humanoid_map import write_humanoid_map
-        write_humanoid_map(config, get_map_cells(), f"{DATA}/humanoid/behaviours.json", output.table, output.figure,
-                           MAP_UNITS, notice=notice_of(input))
+        drawn(write_humanoid_map, config, get_map_cells(), f"{DATA}/humanoid/behaviours.json", output.table,
+              output.figure, MAP_UNITS, notice=notice_of(input))
 
 
 rule humanoid_map:

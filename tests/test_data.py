@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import subprocess_env
+from conftest import snakemake, subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.files import read_trials_csv
 from gsbfn.pipeline.data import check_manifest, made_by, manifest, notice, pack
@@ -179,3 +179,20 @@ def test_a_changed_data_file_stops_the_rebuild_in_one_line_that_names_it(root, t
     assert "`git checkout -- data/` restores the committed files" in line
     assert "Job stats" not in log and "zlib" not in log and not (copy / "results" / "maze" / "summary.json").exists()
     assert {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in pages} == before
+
+
+def test_a_run_job_runs_in_snakemake_s_own_process(root, tmp_path):
+    """A `run:` job (here pack_file, packing a configuration into data/) runs in a thread of the
+    workflow's process (profiles/default: force-use-threads), not as a new Snakemake process that
+    reads the whole workflow again; without the profile Snakemake spawns one."""
+    spawned = {}
+    for profile in ([], ["--workflow-profile", "none"]):
+        work = tmp_path / ("default" if not profile else "none")
+        work.mkdir()
+        proc = snakemake(root, work, "-j1", "--verbose", *profile, "--configfile", str(root / "configs" / "small.yaml"),
+                         "--", "data-small/maze/config.yaml")
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        assert (work / "data-small" / "maze" / "config.yaml").read_bytes() == \
+            (work / "results-small" / "maze" / "config.yaml").read_bytes()
+        spawned[bool(profile)] = (proc.stdout + proc.stderr).count("spawned job")
+    assert spawned == {False: 0, True: 1}
