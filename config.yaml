@@ -231,7 +231,7 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     - {name: main, about: "the faithful reading: config.yaml's humanoid section as it is", set: {}}
     - {name: main-gamma-0-99, about: "main with gamma 0.99 per step", set: {}, gamma: 0.99}
     - {name: rate-gl-s-dmax, about: "the map's rate reading", set: {env: {reward_scale: rate}, agent: {gamma_per: second, lambda_per: second}, network: {delta_max: 0.005}}}
-  runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows (SAC under main: 5; SAC under main-gamma-0-99 not yet run)
+  runs:                    # a screen: one seed per (learner, reading); then at least 5 for the decisive rows (SAC under main: 5)
     - {learner: ppo, reading: main, seeds: 3}
     - {learner: ppo, reading: rate-gl-s-dmax, seeds: 1}
     - {learner: ars, reading: rate-gl-s-dmax, seeds: 5}
@@ -241,6 +241,7 @@ positive_control:    # `snakemake -j2 positive_control` (pip install -e '.[contr
     - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
     - {learner: sac, reading: rate-gl-s-dmax, seeds: 1}
     - {learner: sac, reading: main, seeds: 5}
+    - {learner: sac, reading: main-gamma-0-99, seeds: 1}
 
 ladder:              # `snakemake -j2 ladder` (paper_report/ladder.md) and `gsbfn train --env ID`: GSBFN on Gymnasium tasks
   learner:           # one rule for a task the paper never saw (see the schema): s(t) = the observation,

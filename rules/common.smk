@@ -543,6 +543,15 @@ def get_data_groups():
     return sorted(groups)
 
 
+def get_manifest_items():
+    """What the manifest records: the default pipeline's data groups whole (`snakemake -j2` packs
+    them first), and of any other group what data/ holds of it: a group that fills run by run across
+    sittings (the ablation's) is recorded as far as it goes, and writing the manifest trains none of
+    the runs it lacks."""
+    main = set(PAPER_GROUPS["main"][1])
+    return [p for g in get_data_groups() for p in data_items(g) if g in main or os.path.exists(p)]
+
+
 def get_all_data_groups():
     """Every data group of every report (the fill_data target)."""
     return sorted({g for _, gs in PAPER_GROUPS.values() for g in gs})

@@ -107,7 +107,7 @@ rule data_notice:
 
 rule data_manifest:
     input:
-        [p for g in get_data_groups() for p in data_items(g)],
+        get_manifest_items(),
         [f"{DATA}/fingerprints/{k}.json" for k in FINGERPRINT_KINDS],
         get_example_recordings(),
     output:

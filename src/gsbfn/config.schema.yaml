@@ -792,6 +792,7 @@ properties:
           - {learner: cma, reading: rate-gl-s-dmax, seeds: 2}
           - {learner: sac, reading: rate-gl-s-dmax, seeds: 1}
           - {learner: sac, reading: main, seeds: 5}
+          - {learner: sac, reading: main-gamma-0-99, seeds: 1}
   ladder:
     description: >
       `gsbfn train --env ID` and `snakemake -j2 ladder` (paper_report/ladder.md): A-GSBFN and
