@@ -137,3 +137,19 @@ def test_a_data_group_fills_run_by_run_and_only_the_missing_runs_train(root, tmp
     assert jobs == {"pack_file": 1, "train": 2, "pack_run": 2, "aggregate": 1}, jobs
     log = proc.stdout + proc.stderr
     assert "results/maze/a/seed3/run.json" in log and "results/maze/ae/seed7/run.json" in log
+
+
+def test_writing_the_manifest_trains_none_of_the_runs_a_partly_filled_group_lacks(root, tmp_path):
+    # A group outside the default pipeline fills across sittings (the ablation's): with one of its
+    # packed runs taken away, the manifest (a target of `snakemake -j2`) records what data/ holds of
+    # it and plans no training; one of the default pipeline's runs taken away is trained and packed.
+    gone = ("data/ablation/humanoid/a/trace-off/seed3/", "data/maze/a/seed3/")
+    files = [f for f in _tracked(root) if not f.startswith(gone)]
+    assert len(files) < len(_tracked(root)) - 1, "data/ lacks the runs this test takes away"
+    copy = tmp_path / "clone"
+    _copy(root, files, copy)
+    proc = snakemake(copy, copy, "-n", "data/manifest.json", timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    jobs = _planned_jobs(proc.stdout + proc.stderr)
+    assert "ablation_humanoid_train" not in jobs and "ablation_train" not in jobs, jobs
+    assert jobs.get("train") == 1 and jobs.get("data_manifest") == 1, jobs
