@@ -10,7 +10,7 @@ nolock: true
 # The greedy scheduler: Snakemake's default ILP one solved a program at every job's end and held a
 # quarter of a core over the ladder's 1,500 jobs (19.6 CPU minutes in 86 minutes, measured).
 scheduler: greedy
-# A `run:` job (the configurations' writers, packing a run into data/, two tables) in a thread of
+# A `run:` job (the configurations' writers, packing a run into data/, three tables) in a thread of
 # Snakemake's own process: by default each is spawned as a new Snakemake process that reads the
 # whole workflow again first, seconds of CPU for milliseconds of work. Those that draw take a lock
 # (rules/common.smk, drawn): pyplot's state is global.
