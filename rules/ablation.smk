@@ -103,6 +103,7 @@ rule ablation_report:
     output:
         table=report(f"{REPORT}/ablation.md", caption="../report/ablation.rst", category="Ablation"),
         figure=report(f"{FIGURES}/ablation.png", caption="../report/ablation.rst", category="Ablation"),
+        summary=f"{ABL}/summary.json",  # (what it found: the headline's and ladder.md's sentence)
     params:
         root=lambda w, input: str(Path(input.data[0]).parents[3]),  # (data/ablation/{rung}/{method}/{cell}/seed{N})
     log:
@@ -111,7 +112,8 @@ rule ablation_report:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn ablation report --config {input.config} --ladder {input.ladder} --root {params.root}"
-        " --notice {input.notice} --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
+        " --notice {input.notice} --out-md {output.table} --out-figure {output.figure}"
+        " --out-summary {output.summary} > {log} 2>&1"
 
 
 rule ablation:

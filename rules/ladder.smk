@@ -229,6 +229,8 @@ rule ladder_report:
         notice=notice_for("gym", *LADDER_PROJECT),
         # The positive control's PPO runs on the humanoid, where data/ holds them (what "In short" says of them).
         positive_control=get_ladder_pc_runs(),
+        # What the ablation (beyond the paper) found, where its data are in data/.
+        ablation=[f"{ABL}/summary.json"] if has_data("ablation") else [],
     output:
         table=report(f"{REPORT}/ladder.md", caption="../report/ladder.rst", category="Ladder"),
         figure=report(f"{FIGURES}/ladder.png", caption="../report/ladder.rst", category="Ladder"),
@@ -236,13 +238,14 @@ rule ladder_report:
         project=" ".join(f"--project {t} {RESULTS}/{t}/summary.json" for t in LADDER_PROJECT),
         positive_control=lambda w, input: f"--positive-control {' '.join(input.positive_control)}"
         if input.positive_control else "",
+        ablation=lambda w, input: f"--ablation {input.ablation}" if input.ablation else "",
     log:
         f"{RESULTS}/logs/ladder/report.log",
     conda:
         "../envs/gsbfn.yaml"
     shell:
         "gsbfn ladder report --summary {input.summary} --curves {input.curves} {params.project}"
-        " --notice {input.notice} {params.positive_control}"
+        " --notice {input.notice} {params.positive_control} {params.ablation}"
         " --out-md {output.table} --out-figure {output.figure} > {log} 2>&1"
 
 

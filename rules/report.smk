@@ -23,6 +23,8 @@ rule report:
         ladder=[f"{LADDER}/summary.json"] if has_data("ladder") else [],
         # Whether the humanoid as modelled is learnable, where the positive control's data are in data/.
         control=[f"{PC}/summary.json"] if has_data("positive_control") else [],
+        # What the ablation (beyond the paper) found, beside the ladder's row, where its data are in data/.
+        ablation=[f"{ABL}/summary.json"] if has_data("ablation") else [],
         notice=notice_for(*TASKS, *(["gym"] if has_data("ladder") else [])),
     output:
         report(f"{REPORT}/README.md", caption="../report/paper_report.rst", category="Report"),
@@ -35,6 +37,7 @@ rule report:
         behaviours=f"--behaviours {DATA}/humanoid/behaviours.json" if "humanoid" in TASKS else "",
         ladder=f"--ladder {LADDER}/summary.json" if has_data("ladder") else "",
         control=f"--control {PC}/summary.json" if has_data("positive_control") else "",
+        ablation=f"--ablation {ABL}/summary.json" if has_data("ablation") else "",
     log:
         f"{RESULTS}/logs/report.log",
     conda:
@@ -42,7 +45,7 @@ rule report:
     shell:
         "gsbfn report --config {params.configs} {input.config} --config-name '{params.config_name}'"
         " --summary {input.summaries} --figures-dir {params.figures_dir} {params.baseline} {params.variants}"
-        " {params.behaviours} {params.ladder} {params.control} --notice {input.notice}"
+        " {params.behaviours} {params.ladder} {params.control} {params.ablation} --notice {input.notice}"
         " --out {output} > {log} 2>&1"
 
 

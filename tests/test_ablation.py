@@ -85,6 +85,59 @@ def test_main_effects_are_paired_differences_with_known_answers():
     assert effects["AE-GSBFN − A-GSBFN"]["effect"].low == pytest.approx(1.0)  # no spread: a point
 
 
+def _found(learns: dict, stood: dict, screen=False) -> dict:
+    """An ablation summary of hand-made cells: learns[(env, method)] is the cells that learn (indices
+    into S.cells), stood[(method, on)] the humanoid's stand-ups of 10."""
+    cfg = C.resolve({})
+    cells, rungs = S.cells(cfg), []
+    for env, dim in (("Low-v0", 4), ("Big-v0", 9)):
+        rungs.append({"env": env, "dim": dim, "effects": [
+            {"factor": "actor trace", "contrast": "on − off", "pairs": 8, "effect": {"value": 12.5, "low": 1.25, "high": 30.0}},
+            {"factor": "horizon", "contrast": "γ 0.99, λ 0.9 − γ 0.9, λ 0.6", "pairs": 8,
+             "effect": {"value": -4.0, "low": -9.0, "high": 2.0}},
+            {"factor": "learner", "contrast": "AE-GSBFN − A-GSBFN", "pairs": 4, "effect": {"value": 1.0, "low": 0.5, "high": 2.0}}],
+            "cells": [{"method": m, "cell": c["name"], "actor_trace": c["on"], "gamma": c["gamma"], "lambda": c["lambda"],
+                       "runs": 5, "learns": i in learns.get((env, m), ())} for m in ("a", "ae") for i, c in enumerate(cells)]})
+    humanoid = [{"method": m, "actor_trace": on, "stood": stood.get((m, on), 0), "runs": 10} for m in ("a", "ae") for on in (False, True)]
+    return {"screen": screen, "rungs": rungs, "humanoid": humanoid, "reading": "rate-gl-s-dmax"}
+
+
+def test_the_finding_says_where_cells_learn_the_effects_and_the_stand_ups():
+    from gsbfn.pipeline.ablation.report import finding
+
+    none = finding(_found({}, {}))
+    assert "no cell learns on Low-v0 (4-D), Big-v0 (9-D);" in none
+    assert ("the actor trace's main effect on the final return (on − off) is Low-v0 12.5 [1.25, 30.0], "
+            "Big-v0 12.5 [1.25, 30.0];") in none
+    assert "the horizon's main effect on the final return (γ 0.99, λ 0.9 − γ 0.9, λ 0.6) is Low-v0 -4.00 [-9.00, 2.00]" in none
+    assert "learner" not in none  # (the allocation is said by which learners' cells learn)
+    assert none.endswith("A-GSBFN and AE-GSBFN stood up in 0 of 20 runs with the trace, 0 of 20 runs without it.")
+    assert "|" not in none and "\n" not in none and "a screen" not in none
+    some = finding(_found({("Low-v0", "a"): (3,), ("Low-v0", "ae"): (1, 3)}, {("ae", True): 2}, screen=True))
+    assert ("cells that learn by the ladder's test: on Low-v0 (4-D) A-GSBFN's trace on at γ 0.99, λ 0.9, "
+            "AE-GSBFN's 2 of 4 cells; none on Big-v0 (9-D);") in some
+    assert "stood up in 2 of 20 runs with the trace, 0 of 20 runs without it." in some
+    assert "([ablation.md](ablation.md), a screen: one seed per cell)" in some
+
+
+def test_the_finding_goes_beside_the_ladder_s_headline_row_and_leaves_its_verdict(tmp_path):
+    from gsbfn.pipeline.ablation.report import finding
+    from gsbfn.pipeline.ladder.report import ladder_claim_row
+
+    found = _found({}, {})
+    found["finding"] = finding(found)
+    path = tmp_path / "ablation.json"
+    path.write_text(json.dumps(found))
+    ladder = tmp_path / "ladder.json"
+    rung = {"env": "Big-v0", "dim": 9, "budget": 1000, "anchors": [{"algorithm": "TD3", "score": 100.0}],
+            "random": {"returns": [0.0] * 100, "mean_return": 0.0},
+            "methods": {m: {"final_return": [1.0, 2.0, 3.0], "seeds": [1, 2, 3]} for m in ("a", "ae")}}
+    ladder.write_text(json.dumps({"rungs": [rung], "learns": {"margin": 0.1}}))
+    without, with_ = ladder_claim_row(ladder), ladder_claim_row(ladder, path)
+    assert with_ == without.replace(" | **no evidence** |", f". {found['finding']} | **no evidence** |")
+    assert with_.count(" | ") == 3  # (still four cells, the verdict the ladder's alone)
+
+
 def test_the_cost_is_estimated_from_the_runs_it_repeats(tmp_path):
     cfg = C.resolve({"ablation": {"rungs": [{"env": "Pendulum-v1", "seeds": 2}], "humanoid": {"seeds": 3, "methods": ["ae"]}}})
     for where, walls in (("ladder/Pendulum-v1/a", [10.0, 30.0]), ("ladder/Pendulum-v1/ae", [40.0]),
@@ -224,6 +277,23 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
             greedy[m, t] = run["summary"]["greedy_return"]
     effect = np.mean([greedy[m, "trace-on"] - greedy[m, "trace-off"] for m in ("a", "ae")])
     assert [r for r in rows if " − " in r][-1].startswith(f"| actor trace | on − off | {_n(effect)} [")
+    # what it found, for the headline and ladder.md: the page's numbers, in one sentence
+    found = json.loads((res / "ablation" / "summary.json").read_text())
+    assert [c["learns"] for c in found["rungs"][0]["cells"]] == [r.endswith("| **yes** |") for r in rows
+                                                                 if r.endswith(("| no |", "| **yes** |"))]
+    assert f"the actor trace's main effect on the final return (on − off) is Pendulum-v1 {effects_cell(rows, 0)}" \
+        in found["finding"]
+    assert found["finding"].endswith(f"A-GSBFN and AE-GSBFN stood up in {sum(found_stood(found, True))} of 2 runs with "
+                                     f"the trace, {sum(found_stood(found, False))} of 2 runs without it.")
+
+
+def effects_cell(rows: list[str], i: int) -> str:
+    """The i-th main effect's interval as the page's effects table gives it."""
+    return [r for r in rows if " − " in r][i].split(" | ")[2]
+
+
+def found_stood(found: dict, on: bool) -> list[int]:
+    return [h["stood"] for h in found["humanoid"] if h["actor_trace"] is on]
 
 
 @pytest.mark.slow  # (the tiny ablation's runs, then its page again from data/ alone)
@@ -235,9 +305,14 @@ def test_a_fresh_clone_rebuilds_the_page_from_data_byte_identically_without_trai
     shutil.copytree(work, clone, ignore=shutil.ignore_patterns("results-small", "paper_report-small", "figures-small",
                                                                 ".snakemake"))
     targets = ["paper_report-small/ablation.md", "figures-small/ablation.png"]
-    proc = snakemake(ROOT, clone, "-j2", *targets, "--configfile", str(clone / "tiny.yaml"))
+    proc = snakemake(ROOT, clone, "-j2", *targets, "paper_report-small/ladder.md", "--configfile", str(clone / "tiny.yaml"))
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-3000:]
     assert "ablation_train" not in out and "ablation_humanoid_train" not in out and "rule train" not in out
     for t in targets:
         assert (clone / t).read_bytes() == (work / t).read_bytes(), t
+    # with the ablation's data in data/, ladder.md says what it found, in the words of its summary
+    found = json.loads((clone / "results-small" / "ablation" / "summary.json").read_text())["finding"]
+    assert f"\n- {found}\n" in (clone / "paper_report-small" / "ladder.md").read_text()
+    assert found.startswith("Beyond the paper, the ablation ([ablation.md](ablation.md)) laid")  # (not a screen)
+    assert "Pendulum-v1 (3-D)" in found and "stood up in " in found

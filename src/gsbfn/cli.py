@@ -138,6 +138,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--ladder", type=Path, default=None, help="the ladder's summary.json: 'Is the learner sound?'")
     rp.add_argument("--control", type=Path, default=None,
                     help="the positive control's summary.json: the headline's row 'the humanoid as modelled is learnable'")
+    rp.add_argument("--ablation", type=Path, default=None,
+                    help="the ablation's summary.json: its finding beside the ladder's headline row (with --ladder)")
     rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
     rm = sub.add_parser("readme", help="copy the report's bottom line and headline into the README's marked blocks")
     rm.add_argument("--readme", type=Path, default=Path("README.md"))
@@ -225,6 +227,8 @@ def _add_ladder(sub):
                     help="a project task's main summary.json, shown as a rung (repeatable)")
     rp.add_argument("--positive-control", nargs="+", type=Path, default=[], metavar="RUN",
                     help="the positive control's PPO runs on the humanoid (data/positive_control/ppo/main/seedN)")
+    rp.add_argument("--ablation", type=Path, default=None, metavar="SUMMARY",
+                    help="the ablation's summary.json: its finding goes into 'In short'")
 
 
 def _add_ablation(sub):
@@ -241,6 +245,8 @@ def _add_ablation(sub):
     rp.add_argument("--root", required=True, type=Path, help="the folder of the packed ablation runs (data/ablation)")
     rp.add_argument("--out-md", required=True, type=Path)
     rp.add_argument("--out-figure", required=True, type=Path)
+    rp.add_argument("--out-summary", type=Path, default=None,
+                    help="JSON file of what the ablation found (the headline's and ladder.md's sentence)")
     rp.add_argument("--notice", type=Path, default=None, help="a file whose text (the stale-results notice) goes first")
 
 
@@ -262,7 +268,8 @@ def _ablation(args) -> int:
     cfg = C.load(args.config)
     AS.check(cfg)
     try:
-        AR.write_report(cfg, args.ladder, args.root, args.out_md, args.out_figure, notice=_notice(args.notice))
+        AR.write_report(cfg, args.ladder, args.root, args.out_md, args.out_figure, notice=_notice(args.notice),
+                        out_summary=args.out_summary)
     except (FileNotFoundError, ValueError) as exc:
         raise UsageError(f"--root {args.root}: {exc}") from None
     return 0
@@ -442,7 +449,8 @@ def _ladder(args) -> int:
         from .pipeline.ladder.report import write_report
 
         for flag, path in [("--summary", args.summary), ("--curves", args.curves)] + \
-                [(f"--project {t}", Path(p)) for t, p in args.project]:
+                [(f"--project {t}", Path(p)) for t, p in args.project] + \
+                ([("--ablation", args.ablation)] if args.ablation else []):
             if not path.exists():
                 raise UsageError(f"{flag} {path}: no such file")
         bad = [t for t, _ in args.project if t not in C.TASKS]
@@ -450,7 +458,7 @@ def _ladder(args) -> int:
             raise UsageError(f"--project {bad[0]}: not a task ({', '.join(C.TASKS)})")
         write_report(args.summary, args.curves, args.out_md, args.out_figure,
                      project_summaries={t: Path(p) for t, p in args.project}, notice=_notice(args.notice),
-                     positive_control=args.positive_control)
+                     positive_control=args.positive_control, ablation=args.ablation)
         return 0
     cfg = C.load(args.config)
     if args.ladder_command == "aggregate":
@@ -565,10 +573,12 @@ def _dispatch(args) -> int:
         for name, _ in args.variant:
             if name not in known:
                 raise UsageError(f"--variant {name}: not in sensitivity.variants ({', '.join(sorted(known))})")
+        if args.ablation is not None and args.ladder is None:
+            raise UsageError("--ablation: needs --ladder (the finding is said beside the ladder's headline row)")
         write_report(cfg, args.summary, args.figures_dir, args.out, cfg_name=args.config_name,
                      baseline=args.baseline, variants={n: Path(p) for n, p in args.variant},
                      behaviours=args.behaviours, ladder=args.ladder, notice=_notice(args.notice),
-                     control=args.control)
+                     control=args.control, ablation=args.ablation)
         return 0
     if args.command == "readme":
         from .pipeline.readme import write_readme

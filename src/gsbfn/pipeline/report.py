@@ -490,10 +490,12 @@ def claim_rows(lines: list[str]) -> list[list[str]]:
     return rows
 
 
-def headline(sections: list[tuple[str, list[str]]], ladder: Path | None, control: Path | None = None) -> list[str]:
+def headline(sections: list[tuple[str, list[str]]], ladder: Path | None, control: Path | None = None,
+             ablation: Path | None = None) -> list[str]:
     """Every claim of the paper with its verdict, one table (the README shows the same table):
-    the rows of each task's claims table, the ladder's claim about the state's dimension, and
-    whether the humanoid as modelled is learnable (the positive control's summary)."""
+    the rows of each task's claims table, the ladder's claim about the state's dimension (with the
+    ablation's finding, its summary.json), and whether the humanoid as modelled is learnable (the
+    positive control's summary)."""
     L = [HEADLINE, "", "| claim of the paper | the paper | ours | verdict |", "|---|---|---|---|"]
     whose = None
     if control is not None:  # a humanoid row whose learners do not stand up says whose failure that is
@@ -507,7 +509,7 @@ def headline(sections: list[tuple[str, list[str]]], ladder: Path | None, control
                 v = f"{v}; {whose}"
             L.append(f"| {task}: {claim} | {paper} | {ours} | {v} |")
     if ladder is not None:
-        L.append(ladder_claim_row(ladder))
+        L.append(ladder_claim_row(ladder, ablation))
     if control is not None:
         L.append(headline_row(control))
     return L + [""]
@@ -592,12 +594,14 @@ def _grid_count(cfg: dict) -> int:
 
 def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path, cfg_name: str = "config.yaml",
                  baseline: Path | None = None, variants: dict | None = None, behaviours: Path | None = None,
-                 ladder: Path | None = None, notice: str = "", control: Path | None = None):
+                 ladder: Path | None = None, notice: str = "", control: Path | None = None,
+                 ablation: Path | None = None):
     """paper_report/README.md. baseline: the grid runs' summary.json (the baseline section);
     variants: sensitivity variant name -> summary.json, for the ledger's measured effects;
     behaviours: the humanoid's behaviours.json (what the main reading makes optimal); ladder: the
     ladder's summary.json (the section "Is the learner sound?"); control: the positive control's
-    summary.json (the headline's learnability row); notice: the stale-results notice
+    summary.json (the headline's learnability row); ablation: the ablation's summary.json (its
+    finding beside the ladder's headline row; read only with the ladder's); notice: the stale-results notice
     (pipeline/data.py), put first."""
     out = Path(out)
     fig_rel = os.path.relpath(Path(figures_dir), out.parent)
@@ -621,7 +625,7 @@ def write_report(cfg: dict, summaries: list[Path], figures_dir: Path, out: Path,
         sections.append(("humanoid", humanoid_section(cfg, sums["humanoid"], fig_rel,
                                                       behaviours=None if behaviours is None else
                                                       json.loads(Path(behaviours).read_text()))))
-    table = headline(sections, ladder, control)
+    table = headline(sections, ladder, control, ablation)
     grid = json.loads(Path(baseline).read_text())["methods"]["grid"] if baseline is not None else None
     L += bottom_line(table, sums, grid)
     L += table

@@ -14,11 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ...core.files import atomic_write_json
 from ...core.stats import mean_interval
 from ..data import made_by
 from ..figures.common import METHOD_STYLE, plt, save
 from ..kit import METHOD_LABEL, duration, success_cell, write_page
-from ..ladder.report import _est, learns
+from ..ladder.report import _est, _n, learns
 from ..ladder.summary import _check_selected
 from . import spec
 
@@ -234,11 +235,99 @@ def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str) 
     return "\n".join(L)
 
 
-def write_report(cfg: dict, ladder_summary: Path, root: Path, out_md: Path, out_png: Path, notice: str = "") -> None:
+def _estimate(e) -> dict:
+    return {"value": e.value, "low": e.low, "high": e.high}
+
+
+def summarize(cfg: dict, gathered: dict, ladder: dict) -> dict:
+    """What the ablation found, for the pages that cite it (the headline, ladder.md): per rung, each
+    cell's final return and whether it learns, and each factor's main effect; per humanoid cell its
+    stand-ups; and `finding`, all of that in the one sentence those pages show."""
+    by_env = {r["env"]: r for r in ladder["rungs"]}
+    margin = ladder["learns"]["margin"]
+    out = {"screen": cfg["ablation"]["screen"], "runs": len(gathered["runs"]), "rungs": [], "humanoid": []}
+    for rung in gathered["rungs"]:
+        seed = rung["index"]
+        cells_out = []
+        for m, cells in rung["methods"].items():
+            for c in spec.cells(cfg):
+                v = cells[c["name"]]
+                cells_out.append({"method": m, "cell": c["name"], "actor_trace": c["on"], "gamma": c["gamma"],
+                                  "lambda": c["lambda"], "runs": len(v["final_return"]),
+                                  "final_return": _estimate(mean_interval(v["final_return"], seed=seed)),
+                                  "learns": bool(cell_learns(by_env[rung["env"]], m, v["final_return"], margin,
+                                                             seed)["learns"])})
+        out["rungs"].append({"env": rung["env"], "dim": rung["dim"], "cells": cells_out,
+                             "effects": [{"factor": e["factor"], "contrast": e["contrast"], "pairs": e["pairs"],
+                                          "effect": _estimate(e["effect"])} for e in main_effects(cfg, rung)]})
+    for m, cells in gathered["humanoid"].items():
+        for t in spec.trace_levels(cfg):
+            v = cells[t["name"]]
+            out["humanoid"].append({"method": m, "actor_trace": t["on"], "stood": sum(v["success"]),
+                                    "runs": len(v["success"])})
+    out["reading"] = cfg["ablation"]["humanoid"]["reading"] if gathered["humanoid"] else None
+    out["finding"] = finding(out)
+    return out
+
+
+def _learning_cells(rung: dict) -> str:
+    """A rung's cells that learn, per learner: `A-GSBFN's trace on at γ 0.99, λ 0.9`, or `the fixed grid's 3 of 4`."""
+    said = []
+    for m in dict.fromkeys(c["method"] for c in rung["cells"]):
+        mine = [c for c in rung["cells"] if c["method"] == m]
+        yes = [c for c in mine if c["learns"]]
+        if len(yes) == 1:
+            c = yes[0]
+            said.append(f"{METHOD_LABEL[m]}'s trace {'on' if c['actor_trace'] else 'off'} at γ {c['gamma']:g}, "
+                        f"λ {c['lambda']:g}")
+        elif yes:
+            said.append(f"{METHOD_LABEL[m]}'s {len(yes)} of {len(mine)} cells")
+    return ", ".join(said)
+
+
+def finding(summary: dict) -> str:
+    """The ablation's answer in one sentence (a table cell, so no line break and no `|`): where cells
+    learn by the ladder's test, each factor's main effect on each rung, and the humanoid's stand-ups
+    per level of the trace."""
+    def est(e):
+        return f"{_n(e['value'])} [{_n(e['low'])}, {_n(e['high'])}]"
+
+    rungs = summary["rungs"]
+    said = []
+    if rungs:
+        learned = [(r, _learning_cells(r)) for r in rungs]
+        yes = [f"on {r['env']} ({r['dim']}-D) {w}" for r, w in learned if w]
+        no = [f"{r['env']} ({r['dim']}-D)" for r, w in learned if not w]
+        said.append(("cells that learn by the ladder's test: " + "; ".join(yes) if yes else "no cell learns")
+                    + (f"{'; none' if yes else ''} on {', '.join(no)}" if no else ""))
+    factors = list(dict.fromkeys(e["factor"] for r in rungs for e in r["effects"] if e["factor"] != "learner"))
+    for f in factors:
+        parts = [f"{r['env']} {est(e['effect'])}" for r in rungs for e in r["effects"] if e["factor"] == f]
+        contrast = next(e["contrast"] for r in rungs for e in r["effects"] if e["factor"] == f)
+        said.append(f"the {f}'s main effect on the final return ({contrast}) is {', '.join(parts)}")
+    if summary["humanoid"]:
+        by_level = {}
+        for h in summary["humanoid"]:
+            k, n = by_level.get(h["actor_trace"], (0, 0))
+            by_level[h["actor_trace"]] = (k + h["stood"], n + h["runs"])
+        methods = " and ".join(dict.fromkeys(METHOD_LABEL[h["method"]] for h in summary["humanoid"]))
+        levels = ", ".join(f"{k} of {n} runs {'with the trace' if on else 'without it'}" for on, (k, n) in
+                           sorted(by_level.items(), reverse=True))
+        said.append(f"on the humanoid (reading `{summary['reading']}`, the paper's protocol) {methods} stood up in "
+                    f"{levels}")
+    screen = ", a screen: one seed per cell" if summary["screen"] else ""
+    return (f"Beyond the paper, the ablation ([ablation.md](ablation.md){screen}) laid an actor eligibility trace and "
+            f"a longer horizon over each rung's chosen cell: " + "; ".join(said) + ".")
+
+
+def write_report(cfg: dict, ladder_summary: Path, root: Path, out_md: Path, out_png: Path, notice: str = "",
+                 out_summary: Path | None = None) -> None:
     ladder = _read(ladder_summary)
     gathered = gather(cfg, root, ladder)
     plot(cfg, gathered, out_png)
     write_page(out_md, ablation_markdown(cfg, gathered, ladder, os.path.relpath(out_png, Path(out_md).parent)), notice)
+    if out_summary is not None:
+        atomic_write_json(out_summary, summarize(cfg, gathered, ladder))
 
 
 def cost_lines(estimate: dict) -> list[str]:

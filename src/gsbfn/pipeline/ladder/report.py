@@ -429,7 +429,13 @@ def _seed_counts(rungs: list[dict], seeds: list[int]) -> str:
     return text + "."
 
 
-def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_control: list[Path] | None = None) -> str:
+def ablation_finding(path: Path | None) -> list[str]:
+    """The ablation's finding (beyond the paper), one sentence, from its summary.json; none without it."""
+    return [] if path is None else [json.loads(Path(path).read_text())["finding"]]
+
+
+def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_control: list[Path] | None = None,
+                    ablation: Path | None = None) -> str:
     lad_rungs = _rows_by_dim(summary)
     learn_rows, verdicts = learns_table(summary)
     margin = summary["learns"]["margin"]
@@ -452,7 +458,8 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_cont
          "RL Baselines3 Zoo's published scores (its `benchmark.md`: one run each, deterministic policy, \"not a "
          "quantitative benchmark\" in its own words) and our own PPO (Stable-Baselines3 with the Zoo's "
          "hyper-parameters, at the rung's budget).", "",
-         "## In short", "", *where_it_stops(summary, verdicts, project), "", *humanoid_words(summary, verdicts, project, positive_control),
+         "## In short", "", *where_it_stops(summary, verdicts, project),
+         *[f"- {f}" for f in ablation_finding(ablation)], "", *humanoid_words(summary, verdicts, project, positive_control),
          "", f"![Learning curves and units per rung]({figure_rel})", "",
          "## The protocol", "",
          "- **The state and M (Eq. 9).** s(t) is the env's observation. M = diag(C / spread_i), spread_i the standard "
@@ -511,12 +518,12 @@ def ladder_markdown(summary: dict, project: dict, figure_rel: str, positive_cont
 
 def write_report(summary_path: Path, curves_path: Path, out_md: Path, out_png: Path,
                  project_summaries: dict[str, Path] | None = None, notice: str = "",
-                 positive_control: list[Path] | None = None) -> None:
+                 positive_control: list[Path] | None = None, ablation: Path | None = None) -> None:
     summary = json.loads(Path(summary_path).read_text())
     project = {t: json.loads(Path(p).read_text()) for t, p in (project_summaries or {}).items()}
     plot(summary, curves_path, out_png)
     rel = os.path.relpath(out_png, Path(out_md).parent)
-    write_page(out_md, ladder_markdown(summary, project, rel, positive_control), notice)
+    write_page(out_md, ladder_markdown(summary, project, rel, positive_control, ablation), notice)
 
 
 def learner_soundness_section(summary_path: Path, link: str = "ladder.md") -> list[str]:
@@ -553,11 +560,12 @@ def combined_verdict(verdicts: list[str]) -> str:
     return max(said, key=("reproduced", "partly", "not reproduced").index)
 
 
-def ladder_claim_row(summary_path: Path) -> str:
+def ladder_claim_row(summary_path: Path, ablation: Path | None = None) -> str:
     """The headline's row for the paper's claim that AE-GSBFN "overcomes the curse of
     dimensionality": AE − A by the report's rule on every rung whose state is as large as the
     humanoid's (8 entries) or larger: reproduced where it is reproduced on each of them, not
-    reproduced where on none, partly otherwise."""
+    reproduced where on none, partly otherwise. The ablation's finding (its summary.json), beyond
+    the paper, is said beside the evidence and leaves the verdict alone."""
     summary = json.loads(Path(summary_path).read_text())
     big = [r for r in _rows_by_dim(summary) if r["dim"] >= 8 and {"a", "ae"} <= set(r["methods"])]
     _, learned = learns_table(summary)
@@ -570,5 +578,6 @@ def ladder_claim_row(summary_path: Path) -> str:
         return "| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned | no rung of 8 or more entries | **not tested** |"
     overall = combined_verdict(verdicts)
     return (f"| AE-GSBFN overcomes the curse of dimensionality (Sec. 5) | the 8-D humanoid learned, with fewer units | "
-            f"final return on Gymnasium tasks with published scores ([ladder.md](ladder.md)): {'; '.join(parts)} | "
+            f"final return on Gymnasium tasks with published scores ([ladder.md](ladder.md)): {'; '.join(parts)}"
+            f"{''.join(f'. {f}' for f in ablation_finding(ablation))} | "
             f"**{overall}** |")
