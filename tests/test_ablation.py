@@ -12,7 +12,8 @@ from conftest import ROOT, snakemake
 from gsbfn.core import config as C
 from gsbfn.core.stats import mean_interval
 from gsbfn.pipeline.ablation import spec as S
-from gsbfn.pipeline.ablation.report import main_effects
+from gsbfn.pipeline.ablation.report import cost_lines, main_effects
+from gsbfn.pipeline.kit import duration
 from gsbfn.pipeline.ladder.report import _n
 
 
@@ -145,12 +146,51 @@ def test_the_cost_is_estimated_from_the_runs_it_repeats(tmp_path):
         for i, w in enumerate(walls):
             (tmp_path / where / f"seed{i + 1}").mkdir(parents=True)
             (tmp_path / where / f"seed{i + 1}" / "run.json").write_text(json.dumps({"wall_time_s": w}))
-    est = S.cost_estimate(cfg, tmp_path / "ladder", tmp_path / "humanoid")
-    rows = {(r["where"], r["method"]): (r["runs"], r["seconds"]) for r in est["rows"]}
+    est = S.cost_estimate(cfg, tmp_path / "ladder", tmp_path / "humanoid", tmp_path / "ablation")
+    rows = {(r["where"], r["method"]): (r["runs"], r["done"], r["seconds"]) for r in est["rows"]}
     # 4 cells x 2 seeds on the rung; 2 trace levels x 3 seeds on the humanoid; no grid run in data: unmeasured
-    assert rows == {("Pendulum-v1", "a"): (8, 8 * 20.0), ("Pendulum-v1", "ae"): (8, 8 * 40.0),
-                    ("Pendulum-v1", "grid"): (8, None), ("humanoid", "ae"): (6, 6 * 150.0)}
+    assert rows == {("Pendulum-v1", "a"): (8, 0, 8 * 20.0), ("Pendulum-v1", "ae"): (8, 0, 8 * 40.0),
+                    ("Pendulum-v1", "grid"): (8, 0, None), ("humanoid", "ae"): (6, 0, 6 * 150.0)}
     assert est["seconds"] == 160 + 320 + 900 and est["unmeasured"] == ["Pendulum-v1/grid"]
+    # the ablation's own runs in data/: not counted again, and a missing run of their cell priced by them
+    on, off = (t["name"] for t in sorted(S.trace_levels(cfg), key=lambda t: not t["on"]))
+    for where, walls in ((f"ablation/humanoid/ae/{on}", [1000.0, 1200.0]), (f"ablation/humanoid/ae/{off}", [90.0]),
+                         (f"ablation/Pendulum-v1/grid/{S.cells(cfg)[0]['name']}", [7.0, 9.0])):
+        for i, w in enumerate(walls):
+            (tmp_path / where / f"seed{i + 1}").mkdir(parents=True)
+            (tmp_path / where / f"seed{i + 1}" / "run.json").write_text(json.dumps({"wall_time_s": w}))
+    est = S.cost_estimate(cfg, tmp_path / "ladder", tmp_path / "humanoid", tmp_path / "ablation")
+    rows = {(r["where"], r["method"]): (r["runs"], r["done"], r["seconds"]) for r in est["rows"]}
+    # the trace-on cell: its third seed at 1100 s; the trace-off cell: its two others at 90 s
+    assert rows[("humanoid", "ae")] == (6, 3, 1100.0 + 2 * 90.0)
+    # the grid's first cell is done, but its three other cells have no run to price them by
+    assert rows[("Pendulum-v1", "grid")] == (8, 2, None) and est["unmeasured"] == ["Pendulum-v1/grid"]
+    lines = cost_lines(est)
+    assert "humanoid AE-GSBFN: 3 of 6 runs in data/; the 3 left: 21 min (about 7 min a run, by the ablation's runs)" in lines
+    assert lines[-1].startswith(f"left in all: {duration(160 + 320 + 1280)} of one core")
+
+
+def test_the_plan_counts_the_committed_runs_and_refuses_a_missing_data_folder(tmp_path, capsys):
+    from gsbfn import cli
+
+    assert cli.main(["ablation", "plan", "--data", str(tmp_path / "nowhere")]) == 2
+    err = capsys.readouterr().err
+    assert f"--data {tmp_path / 'nowhere'}: no such folder" in err
+    assert cli.main(["ablation", "plan", "--data", str(ROOT / "data")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    cfg = C.resolve({})
+    held = {(env, m): sum((ROOT / "data" / "ablation" / env / m / c["name"] / f"seed{s}" / "run.json").exists()
+                          for c in S.cells(cfg) for s in S.rung_seeds(cfg, env))
+            for env in S.rung_envs(cfg) for m in S.rung_methods(cfg, env)}
+    held.update({("humanoid", m): sum((ROOT / "data" / "ablation" / "humanoid" / m / t["name"] / f"seed{s}" / "run.json").exists()
+                                      for t in S.trace_levels(cfg) for s in S.humanoid_seeds(cfg))
+                 for m in S.humanoid_methods(cfg)})
+    label = {"a": "A-GSBFN", "ae": "AE-GSBFN", "grid": "fixed grid"}
+    for (where, m), k in held.items():
+        n = (len(S.cells(cfg)) * len(S.rung_seeds(cfg, where)) if where != "humanoid"
+             else len(S.trace_levels(cfg)) * len(S.humanoid_seeds(cfg)))
+        assert any(line.startswith(f"{where} {label[m]}: {k} of {n} runs in data/; the {n - k} left: ") for line in lines), (where, m)
+    assert lines[-1].startswith("left in all: ")
 
 
 @pytest.mark.parametrize("raw,match", [

@@ -235,7 +235,8 @@ def _add_ablation(sub):
     """`gsbfn ablation ...`: the plan of `snakemake -j2 ablation` and its page."""
     ab = sub.add_parser("ablation", help="actor trace x horizon x learner, beyond the paper (paper_report/ablation.md)")
     abs_ = ab.add_subparsers(dest="ablation_command", required=True)
-    pl = abs_.add_parser("plan", help="the ablation's runs and their cost, from the ladder's and humanoid's committed runs")
+    pl = abs_.add_parser("plan", help="the ablation's runs, those data/ holds, and what the rest cost (from the "
+                         "ablation's committed runs, else from the ladder's and the humanoid's it repeats)")
     pl.add_argument("--config", nargs="+", type=Path, default=[], help="YAML files of the shape of config.yaml, "
                     "laid over one another (default: the defaults)")
     pl.add_argument("--data", type=Path, default=Path("data"), help="the committed results data (default: data)")
@@ -257,7 +258,9 @@ def _ablation(args) -> int:
     if args.ablation_command == "plan":
         cfg = C.load_many(args.config) if args.config else C.resolve({})
         AS.check(cfg)
-        est = AS.cost_estimate(cfg, args.data / "ladder", args.data / "humanoid")
+        if not args.data.is_dir():
+            raise UsageError(f"--data {args.data}: no such folder (the committed results data, data/)")
+        est = AS.cost_estimate(cfg, args.data / "ladder", args.data / "humanoid", args.data / "ablation")
         print(f"{len(AS.rung_runs(cfg))} rung runs, {len(AS.humanoid_runs(cfg))} humanoid runs"
               f"{' (a screen: one seed per cell)' if cfg['ablation']['screen'] else ''}; estimated from {args.data}:")
         print("\n".join(AR.cost_lines(est)))

@@ -331,9 +331,16 @@ def write_report(cfg: dict, ladder_summary: Path, root: Path, out_md: Path, out_
 
 
 def cost_lines(estimate: dict) -> list[str]:
-    """The plan's cost, as `gsbfn ablation plan` prints it."""
-    L = [f"{r['where']} {METHOD_LABEL[r['method']]}: {r['runs']} runs x "
-         f"{'not measured' if r['seconds_per_run'] is None else duration(r['seconds_per_run'])}" for r in estimate["rows"]]
-    L.append(f"in all: {duration(estimate['seconds'])} of one core, about {duration(estimate['seconds'] / 2)} on 2 cores"
-             + (f" (not measured: {', '.join(estimate['unmeasured'])})" if estimate["unmeasured"] else ""))
+    """The plan's cost, as `gsbfn ablation plan` prints it: per (rung, method) the runs data/ holds,
+    and what those it lacks cost."""
+    L = []
+    for r in estimate["rows"]:
+        left = r["runs"] - r["done"]
+        cost = ("not measured" if r["seconds"] is None else
+                f"{duration(r['seconds'])} (about {duration(r['seconds'] / left)} a run, by {r['priced_by']} runs)"
+                if left else "nothing")
+        L.append(f"{r['where']} {METHOD_LABEL[r['method']]}: {r['done']} of {r['runs']} runs in data/; "
+                 f"the {left} left: {cost}")
+    L.append(f"left in all: {duration(estimate['seconds'])} of one core, about {duration(estimate['seconds'] / 2)} "
+             f"on 2 cores" + (f" (not measured: {', '.join(estimate['unmeasured'])})" if estimate["unmeasured"] else ""))
     return L

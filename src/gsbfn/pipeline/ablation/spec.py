@@ -146,26 +146,44 @@ def check(cfg: dict) -> None:
             humanoid_config(cfg, t["name"])
 
 
-def cost_estimate(cfg: dict, ladder_data: Path, humanoid_data: Path) -> dict:
-    """Seconds of the ablation's runs, from the committed runs they repeat: per (rung, method) the
-    mean wall time of the ladder's evaluation runs in ladder_data (at the same budget), per method
-    the humanoid's main runs in humanoid_data (the same protocol); None where none is there."""
-    def mean_wall(d: Path) -> float | None:
-        times = [json.loads(p.read_text())["wall_time_s"] for p in sorted(Path(d).glob("seed*/run.json"))]
-        return sum(times) / len(times) if times else None
+def cost_estimate(cfg: dict, ladder_data: Path, humanoid_data: Path, ablation_data: Path | None = None) -> dict:
+    """Seconds of the ablation's runs that ablation_data (its packed runs) lacks, per (rung, method):
+    each missing run priced at the mean wall time of the ablation's own runs of its cell in
+    ablation_data, else of the runs it repeats: the ladder's evaluation runs of the rung and method in
+    ladder_data (the same budget), the humanoid's main runs of the method in humanoid_data (the same
+    protocol); None where none is there."""
+    def walls(d: Path) -> list[float]:
+        return [json.loads(p.read_text())["wall_time_s"] for p in sorted(Path(d).glob("seed*/run.json"))]
+
+    def mean(xs: list[float]) -> float | None:
+        return sum(xs) / len(xs) if xs else None
+
+    def row(where: str, method: str, groups: list[tuple[str, list[int]]], repeated: Path) -> dict:
+        """groups: (the cell's folder under ablation_data, its seeds)."""
+        fallback, done, left, unpriced, by = mean(walls(repeated)), 0, 0.0, 0, set()
+        for cell, seeds in groups:
+            d = None if ablation_data is None else Path(ablation_data) / cell
+            have = [] if d is None else [s for s in seeds if (d / f"seed{s}" / "run.json").exists()]
+            done += len(have)
+            per = mean(walls(d)) if have else fallback
+            missing = len(seeds) - len(have)
+            if missing and per is None:
+                unpriced += missing
+            elif missing:
+                left += per * missing
+                by.add("the ablation's" if have else "the repeated")
+        n = sum(len(seeds) for _, seeds in groups)
+        return {"where": where, "method": method, "runs": n, "done": done, "seconds": None if unpriced else left,
+                "priced_by": " and ".join(sorted(by))}
 
     rows = []
     for env in rung_envs(cfg):
         for m in rung_methods(cfg, env):
-            per = mean_wall(Path(ladder_data) / env / m)
-            n = len(cells(cfg)) * len(rung_seeds(cfg, env))
-            rows.append({"where": env, "method": m, "runs": n, "seconds_per_run": per,
-                         "seconds": None if per is None else per * n})
+            rows.append(row(env, m, [(f"{env}/{m}/{c['name']}", rung_seeds(cfg, env)) for c in cells(cfg)],
+                            Path(ladder_data) / env / m))
     for m in humanoid_methods(cfg):
-        per = mean_wall(Path(humanoid_data) / m)
-        n = len(trace_levels(cfg)) * len(humanoid_seeds(cfg))
-        rows.append({"where": "humanoid", "method": m, "runs": n, "seconds_per_run": per,
-                     "seconds": None if per is None else per * n})
+        rows.append(row("humanoid", m, [(f"humanoid/{m}/{t['name']}", humanoid_seeds(cfg)) for t in trace_levels(cfg)],
+                        Path(humanoid_data) / m))
     known = [r["seconds"] for r in rows if r["seconds"] is not None]
     return {"rows": rows, "seconds": sum(known), "unmeasured": [f"{r['where']}/{r['method']}" for r in rows
                                                                if r["seconds"] is None]}
