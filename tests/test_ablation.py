@@ -119,6 +119,8 @@ def test_the_finding_says_where_cells_learn_the_effects_and_the_stand_ups():
             "AE-GSBFN's 2 of 4 cells; none on Big-v0 (9-D);") in some
     assert "stood up in 2 of 20 runs with the trace, 0 of 20 runs without it." in some
     assert "([ablation.md](ablation.md), a screen: one seed per cell)" in some
+    assert "the ablation (a screen: one seed per cell) laid" in finding(_found({}, {}, screen=True), link=False)
+    assert "the ablation laid" in finding(_found({}, {}), link=False)
 
 
 def test_the_finding_goes_beside_the_ladder_s_headline_row_and_leaves_its_verdict(tmp_path):
@@ -317,8 +319,9 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
             greedy[m, t] = run["summary"]["greedy_return"]
     effect = np.mean([greedy[m, "trace-on"] - greedy[m, "trace-off"] for m in ("a", "ae")])
     assert [r for r in rows if " − " in r][-1].startswith(f"| actor trace | on − off | {_n(effect)} [")
-    # what it found, for the headline and ladder.md: the page's numbers, in one sentence
+    # what it found, for the headline and ladder.md: the page's numbers, in one sentence, which the page opens with
     found = json.loads((res / "ablation" / "summary.json").read_text())
+    assert f"**In short.** {found['finding'].replace(' ([ablation.md](ablation.md))', '')}\n" in md
     assert [c["learns"] for c in found["rungs"][0]["cells"]] == [r.endswith("| **yes** |") for r in rows
                                                                  if r.endswith(("| no |", "| **yes** |"))]
     assert f"the actor trace's main effect on the final return (on − off) is Pendulum-v1 {effects_cell(rows, 0)}" \

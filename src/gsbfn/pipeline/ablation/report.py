@@ -210,6 +210,7 @@ def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str) 
     if screen:
         L += ["**A screen** (`ablation.screen`): one seed per cell, so every interval below is a single run's "
               "value; it says where to look, not what holds.", ""]
+    L += [f"**In short.** {finding(summarize(cfg, gathered, ladder), link=False)}", ""]
     L += ["Each cell is the ladder's chosen cell of its rung and learner ([ladder.md](ladder.md): C, σ and T_erase "
           "as tuned there) with two factors laid over it: the **actor trace** (off: Eq. 4 as printed; on: "
           "z_ij ← γλ_a z_ij + n_j b_i(s(t)), ω_ij += β δ z_ij) and the **horizon** (γ and λ per env step). "
@@ -285,10 +286,10 @@ def _learning_cells(rung: dict) -> str:
     return ", ".join(said)
 
 
-def finding(summary: dict) -> str:
+def finding(summary: dict, link: bool = True) -> str:
     """The ablation's answer in one sentence (a table cell, so no line break and no `|`): where cells
     learn by the ladder's test, each factor's main effect on each rung, and the humanoid's stand-ups
-    per level of the trace."""
+    per level of the trace. link: name the page (the other pages' sentence), or not (its own)."""
     def est(e):
         return f"{_n(e['value'])} [{_n(e['low'])}, {_n(e['high'])}]"
 
@@ -315,8 +316,9 @@ def finding(summary: dict) -> str:
                            sorted(by_level.items(), reverse=True))
         said.append(f"on the humanoid (reading `{summary['reading']}`, the paper's protocol) {methods} stood up in "
                     f"{levels}")
-    screen = ", a screen: one seed per cell" if summary["screen"] else ""
-    return (f"Beyond the paper, the ablation ([ablation.md](ablation.md){screen}) laid an actor eligibility trace and "
+    screen = "a screen: one seed per cell" if summary["screen"] else ""
+    where = ", ".join(w for w in ("[ablation.md](ablation.md)" if link else "", screen) if w)
+    return (f"Beyond the paper, the ablation{f' ({where})' if where else ''} laid an actor eligibility trace and "
             f"a longer horizon over each rung's chosen cell: " + "; ".join(said) + ".")
 
 
