@@ -4,6 +4,7 @@ rebuild every committed figure and report byte-identically (`snakemake -j2 paper
 
 import gzip
 import json
+import lzma
 import shutil
 import subprocess
 import time
@@ -14,7 +15,7 @@ import pytest
 from conftest import snakemake, subprocess_env
 from gsbfn.core import config as C
 from gsbfn.core.files import read_trials_csv
-from gsbfn.pipeline.data import check_manifest, made_by, manifest, notice, pack
+from gsbfn.pipeline.data import check_manifest, made_by, manifest, notice, pack, xz_bytes
 from gsbfn.run.spec import GYM, make_run_spec
 from gsbfn.run.train import train
 
@@ -39,7 +40,9 @@ def test_a_packed_run_holds_what_the_pipeline_reads(results, tmp_path):
     pack(results, tmp_path, runs[1:2], motions=True)
     pack(results, tmp_path, [], runs_without_trials=runs[2:])
     full = read_trials_csv(runs[0] / "trials.csv")
-    packed = read_trials_csv(tmp_path / "maze" / "ae" / "seed1" / "trials.csv")  # (read through its .gz)
+    packed = read_trials_csv(tmp_path / "maze" / "ae" / "seed1" / "trials.csv")  # (read through its .xz)
+    assert sorted(p.name for p in (tmp_path / "maze" / "ae" / "seed1").iterdir()) == ["network.npz", "run.json",
+                                                                                    "trials.csv.xz"]
     assert list(packed) == ["trial", "steps", "return", "success", "n_actor", "n_critic", "alloc_actor", "elim_actor",
                             "elim_critic"]
     for col in ("trial", "steps", "success", "n_actor", "elim_actor"):
@@ -83,18 +86,18 @@ def test_packing_again_gives_the_same_bytes_and_the_manifest_sees_a_change(resul
     pack(results, tmp_path / "one", [run], network=True)
     time.sleep(1.1)  # (a time stamp would show)
     pack(results, tmp_path / "two", [run], network=True)
-    for f in ("trials.csv.gz", "run.json", "network.npz"):
+    for f in ("trials.csv.xz", "run.json", "network.npz"):
         assert (tmp_path / "one" / "maze" / "ae" / "seed1" / f).read_bytes() == \
             (tmp_path / "two" / "maze" / "ae" / "seed1" / f).read_bytes(), f
     m = manifest(tmp_path / "one")
     (tmp_path / "one" / "manifest.json").write_text(json.dumps(m))
     assert m["runs"]["maze/ae/seed1"]["config_sha256"] and m["file_count"] == 3
     assert check_manifest(tmp_path / "one", tmp_path / "one" / "manifest.json") == []
-    gz = tmp_path / "one" / "maze" / "ae" / "seed1" / "trials.csv.gz"
-    gz.write_bytes(gzip.compress(gzip.decompress(gz.read_bytes()) + b"99,1,1,1,1,1,1,1,1\n", mtime=0))
+    xz = tmp_path / "one" / "maze" / "ae" / "seed1" / "trials.csv.xz"
+    xz.write_bytes(xz_bytes(lzma.decompress(xz.read_bytes()) + b"99,1,1,1,1,1,1,1,1\n"))
     (tmp_path / "one" / "extra.json").write_text("{}")
     assert check_manifest(tmp_path / "one", tmp_path / "one" / "manifest.json") == [
-        "not in the manifest: extra.json", "changed: maze/ae/seed1/trials.csv.gz"]
+        "not in the manifest: extra.json", "changed: maze/ae/seed1/trials.csv.xz"]
 
 
 def test_the_notice_names_the_data_s_revision_and_what_moved(tmp_path):
@@ -157,7 +160,7 @@ def test_a_changed_data_file_stops_the_rebuild_in_one_line_that_names_it(root, t
         if f and (root / f).is_file():
             (copy / f).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(root / f, copy / f)
-    flipped = copy / "data" / "maze" / "a" / "seed1" / "trials.csv.gz"
+    flipped = copy / "data" / "maze" / "a" / "seed1" / "trials.csv.xz"
     raw = bytearray(flipped.read_bytes())
     raw[len(raw) // 2] ^= 0x01
     flipped.write_bytes(bytes(raw))
@@ -173,7 +176,7 @@ def test_a_changed_data_file_stops_the_rebuild_in_one_line_that_names_it(root, t
     assert len(lines) == 1, log[-3000:]
     line = lines[0]
     assert line.startswith("data/ differs from data/manifest.json, so no page was rebuilt: ")
-    assert "changed: data/maze/a/seed1/trials.csv.gz" in line
+    assert "changed: data/maze/a/seed1/trials.csv.xz" in line
     assert "missing: data/maze/ae/seed2/run.json" in line
     assert "not in the manifest: data/maze/notes.txt" in line
     assert "`git checkout -- data/` restores the committed files" in line
@@ -196,3 +199,18 @@ def test_a_run_job_runs_in_snakemake_s_own_process(root, tmp_path):
             (work / "results-small" / "maze" / "config.yaml").read_bytes()
         spawned[bool(profile)] = (proc.stdout + proc.stderr).count("spawned job")
     assert spawned == {False: 0, True: 1}
+
+
+def test_a_compressed_csv_reads_as_its_text_whichever_the_compression(tmp_path):
+    """The committed data's CSVs are .csv.xz (a .csv.gz of older data still reads): the same columns."""
+    text = b"trial,steps,return\n1,10,0.5\n2,12,-1.25\n"
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "trials.csv.xz").write_bytes(xz_bytes(text))
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "trials.csv.gz").write_bytes(gzip.compress(text, mtime=0))
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "trials.csv").write_bytes(text)
+    cols = [read_trials_csv(tmp_path / d / "trials.csv") for d in "abc"]
+    for c in cols:
+        assert c["trial"].tolist() == [1, 2] and c["steps"].tolist() == [10, 12] and c["return"].tolist() == [0.5, -1.25]
+    assert xz_bytes(text) == xz_bytes(text) and lzma.decompress(xz_bytes(text)) == text

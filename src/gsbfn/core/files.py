@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import gzip
+import lzma
 import io
 import json
 import os
@@ -99,14 +100,18 @@ def rows_csv_bytes(rows: list[dict], columns) -> bytes:
     return buf.getvalue().encode()
 
 
+DECOMPRESS = {".xz": lzma.decompress, ".gz": gzip.decompress}
+"""How a compressed CSV is read, by its suffix (.xz: the committed data's form)."""
+
+
 def read_trials_csv(path: str | Path) -> dict[str, np.ndarray]:
-    """trials.csv (or episodes.csv) as columns; read gzipped where the file is (or only its .gz
-    twin exists: the committed data's form)."""
+    """trials.csv (or episodes.csv) as columns; read compressed where the file is, or where only its
+    compressed twin exists (the committed data's form: .csv.xz)."""
     path = Path(path)
-    if not path.exists() and path.with_name(path.name + ".gz").exists():
-        path = path.with_name(path.name + ".gz")
-    if path.suffix == ".gz":
-        rows = list(csv.reader(io.StringIO(gzip.decompress(path.read_bytes()).decode())))
+    if not path.exists():
+        path = next((t for t in (path.with_name(path.name + x) for x in DECOMPRESS) if t.exists()), path)
+    if path.suffix in DECOMPRESS:
+        rows = list(csv.reader(io.StringIO(DECOMPRESS[path.suffix](path.read_bytes()).decode())))
     else:
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))

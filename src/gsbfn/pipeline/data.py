@@ -5,14 +5,14 @@ rebuilt from data/ without training (`snakemake -j2 paper`), and a manifest of t
 A run's packed folder, under the same relative path as its results folder:
   run.json          the run's record without the whole configuration: only the section the run read
                     (its sha256 beside it), plus, for a humanoid run, where its actor's centres lie
-  trials.csv.gz     one row per trial (episodes.csv.gz for PPO) with the columns the pipeline reads,
+  trials.csv.xz     one row per trial (episodes.csv.xz for PPO) with the columns the pipeline reads,
                     integers exact and other numbers to 6 significant digits (a Gymnasium env's
                     without the trial's number: its row, in order)
   network.npz       the final networks, for the maze's main runs (Figs. 6 and 7 draw them)
   motions.npz       the recorded trials the figures can draw (the first success, the first of each
                     of Fig. 10's stages) and the noise-free rollout, for the humanoid's main runs
   evaluation.json, evaluation.npz   PPO's trained policy (as its run wrote them)
-Every file's bytes depend only on the run (gzip without a time stamp, JSON with sorted keys on one
+Every file's bytes depend only on the run (xz with fixed settings, JSON with sorted keys on one
 line), so packing the same run again gives the same bytes.
 """
 
@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import csv
 import functools
-import gzip
 import hashlib
 import io
 import json
+import lzma
 import os
 import subprocess
 import sys
@@ -52,6 +52,15 @@ PPO_KEYS = ("algorithm", "seed", "env", "reading", "spec", "env_steps", "episode
             "learn_time_s", "wall_time_s", "us_per_step", "wall_time_this_sitting_s", "timeline", "interim",
             "generations", "stop")  # (the last two: the open-loop search's)
 SIGNIFICANT = 6
+# xz, not gzip: a quarter smaller on these CSVs (measured on the committed data: 13.6 MB for gzip -9's
+# 18.3 MB), read as fast as the pages need. A 4 MiB dictionary holds the largest run's rows (about
+# 4 MB of text) and keeps the packer's memory near 50 MB, where preset 9's would take 674 MB.
+XZ_FILTERS = [{"id": lzma.FILTER_LZMA2, "preset": 6, "dict_size": 1 << 22}]
+
+
+def xz_bytes(raw: bytes) -> bytes:
+    """raw compressed as the committed data's CSVs are: the same bytes for the same raw."""
+    return lzma.compress(raw, format=lzma.FORMAT_XZ, check=lzma.CHECK_CRC64, filters=XZ_FILTERS)
 
 
 def _number(v) -> str:
@@ -59,13 +68,13 @@ def _number(v) -> str:
 
 
 def compact_csv(cols: dict[str, np.ndarray], names: tuple[str, ...]) -> bytes:
-    """The named columns as a gzipped CSV (integers exact, other numbers to SIGNIFICANT digits)."""
+    """The named columns as an xz-compressed CSV (integers exact, other numbers to SIGNIFICANT digits)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(names)
     for row in zip(*(cols[n].tolist() for n in names)):
         w.writerow([_number(v) for v in row])
-    return gzip.compress(buf.getvalue().encode(), compresslevel=9, mtime=0)
+    return xz_bytes(buf.getvalue().encode())
 
 
 def config_sha256(cfg: dict) -> str:
@@ -91,7 +100,7 @@ def packed_record(run: dict, drop: tuple[str, ...] = ()) -> dict:
 
 
 def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool = False) -> None:
-    """A GSBFN run (any task) into out_dir: run.json, trials.csv.gz, and on request network.npz and
+    """A GSBFN run (any task) into out_dir: run.json, trials.csv.xz, and on request network.npz and
     motions.npz (see the module's docstring)."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     run = json.loads((run_dir / "run.json").read_text())
@@ -101,7 +110,7 @@ def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool 
             c = z["actor_centres"]
         out["actor_centre_percentiles"] = np.percentile(c, [5, 50, 95], axis=0).tolist() if len(c) else []
     trials = read_trials_csv(run_dir / "trials.csv")
-    atomic_write_bytes(out_dir / "trials.csv.gz", compact_csv(trials, PACKED_TRIAL_COLUMNS[run["task"]]))
+    atomic_write_bytes(out_dir / "trials.csv.xz", compact_csv(trials, PACKED_TRIAL_COLUMNS[run["task"]]))
     if network:
         atomic_write_bytes(out_dir / "network.npz", (run_dir / "network.npz").read_bytes())
     if motions:
@@ -119,13 +128,13 @@ def pack_run(run_dir: Path, out_dir: Path, network: bool = False, motions: bool 
 
 def pack_ppo_run(run_dir: Path, out_dir: Path) -> None:
     """A control run (the positive control's PPO, SAC, ARS or open-loop search, or a ladder rung's PPO) into
-    out_dir: run.json, episodes.csv.gz, evaluation.json (and the humanoid's evaluation.npz, the search's plan.json)."""
+    out_dir: run.json, episodes.csv.xz, evaluation.json (and the humanoid's evaluation.npz, the search's plan.json)."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     run = json.loads((run_dir / "run.json").read_text())
     kind = "gym" if "env" in run else "humanoid"
     episodes = read_trials_csv(run_dir / "episodes.csv")
-    atomic_write_bytes(out_dir / "episodes.csv.gz", compact_csv(episodes, EPISODE_COLUMNS[kind])
-                       if run["episodes"] else gzip.compress(",".join(EPISODE_COLUMNS[kind]).encode() + b"\n", mtime=0))
+    atomic_write_bytes(out_dir / "episodes.csv.xz", compact_csv(episodes, EPISODE_COLUMNS[kind])
+                       if run["episodes"] else xz_bytes(",".join(EPISODE_COLUMNS[kind]).encode() + b"\n"))
     for name in ("evaluation.json", "evaluation.npz", "plan.json"):  # (plan.json: the open-loop search's)
         if (run_dir / name).exists():
             atomic_write_bytes(out_dir / name, (run_dir / name).read_bytes())

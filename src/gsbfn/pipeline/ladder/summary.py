@@ -6,7 +6,7 @@ The runs are found by the layout rules/ladder.smk writes under one root:
   {root}/{rung}/{method}/tuning.json               the tuning grid's table (gsbfn ladder select)
   {root}/{rung}/{method}/seed{N}/run.json, trials.csv   the evaluation runs (a, ae, grid)
   {root}/{rung}/ppo/seed{N}/run.json, episodes.csv      our PPO
-(a .csv may be stored gzipped as .csv.gz). Arrays in, numbers out: the intervals and verdicts are
+(a .csv may be stored compressed, as data/ stores it: .csv.xz). Arrays in, numbers out: the intervals and verdicts are
 the report's (report.py).
 """
 
