@@ -10,16 +10,17 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
 from ...core.files import atomic_write_json
-from ...core.stats import mean_interval
+from ...core.stats import Estimate, mean_interval
 from ..data import made_by
 from ..figures.common import METHOD_STYLE, plt, save
 from ..kit import METHOD_LABEL, duration, success_cell, write_page
-from ..ladder.report import _est, _n, learns
+from ..ladder.report import _est, learns
 from ..ladder.summary import _check_selected
 from . import spec
 
@@ -198,7 +199,8 @@ def plot(cfg: dict, gathered: dict, out_png: Path) -> None:
     save(fig, out_png)
 
 
-def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str) -> str:
+def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str, found: dict) -> str:
+    """The page; found: summarize()'s, whose sentence it opens with."""
     by_env = {r["env"]: r for r in ladder["rungs"]}
     margin = ladder["learns"]["margin"]
     screen = cfg["ablation"]["screen"]
@@ -210,7 +212,7 @@ def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str) 
     if screen:
         L += ["**A screen** (`ablation.screen`): one seed per cell, so every interval below is a single run's "
               "value; it says where to look, not what holds.", ""]
-    L += [f"**In short.** {finding(summarize(cfg, gathered, ladder), link=False)}", ""]
+    L += [f"**In short.** {finding(found, link=False)}", ""]
     L += ["Each cell is the ladder's chosen cell of its rung and learner ([ladder.md](ladder.md): C, σ and T_erase "
           "as tuned there) with two factors laid over it: the **actor trace** (off: Eq. 4 as printed; on: "
           "z_ij ← γλ_a z_ij + n_j b_i(s(t)), ω_ij += β δ z_ij) and the **horizon** (γ and λ per env step). "
@@ -236,10 +238,6 @@ def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str) 
     return "\n".join(L)
 
 
-def _estimate(e) -> dict:
-    return {"value": e.value, "low": e.low, "high": e.high}
-
-
 def summarize(cfg: dict, gathered: dict, ladder: dict) -> dict:
     """What the ablation found, for the pages that cite it (the headline, ladder.md): per rung, each
     cell's final return and whether it learns, and each factor's main effect; per humanoid cell its
@@ -255,12 +253,12 @@ def summarize(cfg: dict, gathered: dict, ladder: dict) -> dict:
                 v = cells[c["name"]]
                 cells_out.append({"method": m, "cell": c["name"], "actor_trace": c["on"], "gamma": c["gamma"],
                                   "lambda": c["lambda"], "runs": len(v["final_return"]),
-                                  "final_return": _estimate(mean_interval(v["final_return"], seed=seed)),
+                                  "final_return": asdict(mean_interval(v["final_return"], seed=seed)),
                                   "learns": bool(cell_learns(by_env[rung["env"]], m, v["final_return"], margin,
                                                              seed)["learns"])})
         out["rungs"].append({"env": rung["env"], "dim": rung["dim"], "cells": cells_out,
                              "effects": [{"factor": e["factor"], "contrast": e["contrast"], "pairs": e["pairs"],
-                                          "effect": _estimate(e["effect"])} for e in main_effects(cfg, rung)]})
+                                          "effect": asdict(e["effect"])} for e in main_effects(cfg, rung)]})
     for m, cells in gathered["humanoid"].items():
         for t in spec.trace_levels(cfg):
             v = cells[t["name"]]
@@ -290,9 +288,6 @@ def finding(summary: dict, link: bool = True) -> str:
     """The ablation's answer in one sentence (a table cell, so no line break and no `|`): where cells
     learn by the ladder's test, each factor's main effect on each rung, and the humanoid's stand-ups
     per level of the trace. link: name the page (the other pages' sentence), or not (its own)."""
-    def est(e):
-        return f"{_n(e['value'])} [{_n(e['low'])}, {_n(e['high'])}]"
-
     rungs = summary["rungs"]
     said = []
     if rungs:
@@ -303,7 +298,7 @@ def finding(summary: dict, link: bool = True) -> str:
                     + (f"{'; none' if yes else ''} on {', '.join(no)}" if no else ""))
     factors = list(dict.fromkeys(e["factor"] for r in rungs for e in r["effects"] if e["factor"] != "learner"))
     for f in factors:
-        parts = [f"{r['env']} {est(e['effect'])}" for r in rungs for e in r["effects"] if e["factor"] == f]
+        parts = [f"{r['env']} {_est(Estimate(**e['effect']))}" for r in rungs for e in r["effects"] if e["factor"] == f]
         contrast = next(e["contrast"] for r in rungs for e in r["effects"] if e["factor"] == f)
         said.append(f"the {f}'s main effect on the final return ({contrast}) is {', '.join(parts)}")
     if summary["humanoid"]:
@@ -326,10 +321,12 @@ def write_report(cfg: dict, ladder_summary: Path, root: Path, out_md: Path, out_
                  out_summary: Path | None = None) -> None:
     ladder = _read(ladder_summary)
     gathered = gather(cfg, root, ladder)
+    found = summarize(cfg, gathered, ladder)
     plot(cfg, gathered, out_png)
-    write_page(out_md, ablation_markdown(cfg, gathered, ladder, os.path.relpath(out_png, Path(out_md).parent)), notice)
+    write_page(out_md, ablation_markdown(cfg, gathered, ladder, os.path.relpath(out_png, Path(out_md).parent), found),
+               notice)
     if out_summary is not None:
-        atomic_write_json(out_summary, summarize(cfg, gathered, ladder))
+        atomic_write_json(out_summary, found)
 
 
 def cost_lines(estimate: dict) -> list[str]:
