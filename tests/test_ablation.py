@@ -191,7 +191,8 @@ def test_the_plan_counts_the_committed_runs_and_refuses_a_missing_data_folder(tm
     for (where, m), k in held.items():
         n = (len(S.cells(cfg)) * len(S.rung_seeds(cfg, where)) if where != "humanoid"
              else len(S.trace_levels(cfg)) * len(S.humanoid_seeds(cfg)))
-        assert any(line.startswith(f"{where} {label[m]}: {k} of {n} runs in data/; the {n - k} left: ") for line in lines), (where, m)
+        said = f"{where} {label[m]}: {k} of {n} runs in data/; " + ("complete" if k == n else f"the {n - k} left: ")
+        assert any(line.startswith(said) for line in lines), (where, m)
     assert lines[-1].startswith("left in all: ")
 
 

@@ -335,11 +335,13 @@ def cost_lines(estimate: dict) -> list[str]:
     L = []
     for r in estimate["rows"]:
         left = r["runs"] - r["done"]
+        head = f"{r['where']} {METHOD_LABEL[r['method']]}: {r['done']} of {r['runs']} runs in data/; "
+        if not left:
+            L.append(head + "complete")
+            continue
         cost = ("not measured" if r["seconds"] is None else
-                f"{duration(r['seconds'])} (about {duration(r['seconds'] / left)} a run, by {r['priced_by']} runs)"
-                if left else "nothing")
-        L.append(f"{r['where']} {METHOD_LABEL[r['method']]}: {r['done']} of {r['runs']} runs in data/; "
-                 f"the {left} left: {cost}")
+                f"{duration(r['seconds'])} (about {duration(r['seconds'] / left)} a run, by {r['priced_by']} runs)")
+        L.append(head + f"the {left} left: {cost}")
     L.append(f"left in all: {duration(estimate['seconds'])} of one core, about {duration(estimate['seconds'] / 2)} "
              f"on 2 cores" + (f" (not measured: {', '.join(estimate['unmeasured'])})" if estimate["unmeasured"] else ""))
     return L
