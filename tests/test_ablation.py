@@ -100,7 +100,8 @@ def _found(learns: dict, stood: dict, screen=False) -> dict:
             "cells": [{"method": m, "cell": c["name"], "actor_trace": c["on"], "gamma": c["gamma"], "lambda": c["lambda"],
                        "runs": 5, "learns": i in learns.get((env, m), ())} for m in ("a", "ae") for i, c in enumerate(cells)]})
     humanoid = [{"method": m, "actor_trace": on, "stood": stood.get((m, on), 0), "runs": 10} for m in ("a", "ae") for on in (False, True)]
-    return {"screen": screen, "rungs": rungs, "humanoid": humanoid, "reading": "rate-gl-s-dmax"}
+    effects = [{"factor": "actor trace", "contrast": "on − off", "pairs": 20, "effect": {"value": 55.5, "low": 38.25, "high": 74.5}}]
+    return {"screen": screen, "rungs": rungs, "humanoid": humanoid, "humanoid_effects": effects, "reading": "rate-gl-s-dmax"}
 
 
 def test_the_finding_says_where_cells_learn_the_effects_and_the_stand_ups():
@@ -112,13 +113,21 @@ def test_the_finding_says_where_cells_learn_the_effects_and_the_stand_ups():
             "Big-v0 12.5 [1.25, 30.0];") in none
     assert "the horizon's main effect on the final return (γ 0.99, λ 0.9 − γ 0.9, λ 0.6) is Low-v0 -4.00 [-9.00, 2.00]" in none
     assert "learner" not in none  # (the allocation is said by which learners' cells learn)
-    assert none.endswith("A-GSBFN and AE-GSBFN stood up in 0 of 20 runs with the trace, 0 of 20 runs without it.")
+    assert none.endswith("on the humanoid (reading `rate-gl-s-dmax`, the paper's protocol) A-GSBFN stood up in 0 of "
+                         "10 runs with the trace and 0 of 10 runs without it, AE-GSBFN stood up in 0 of 10 runs with the "
+                         "trace and 0 of 10 runs without it; the actor trace's main effect on the humanoid's greedy "
+                         "return (on − off) is 55.5 [38.2, 74.5].")
     assert "|" not in none and "\n" not in none and "a screen" not in none
     some = finding(_found({("Low-v0", "a"): (3,), ("Low-v0", "ae"): (1, 3)}, {("ae", True): 2}, screen=True))
     assert ("cells that learn by the ladder's test: on Low-v0 (4-D) A-GSBFN's trace on at γ 0.99, λ 0.9, "
             "AE-GSBFN's 2 of 4 cells; none on Big-v0 (9-D);") in some
-    assert "stood up in 2 of 20 runs with the trace, 0 of 20 runs without it." in some
+    assert "A-GSBFN stood up in 0 of 10 runs with the trace and 0 of 10 runs without it, AE-GSBFN stood up in 2 of " \
+           "10 runs with the trace and 0 of 10 runs without it;" in some
     assert "([ablation.md](ablation.md), a screen: one seed per cell)" in some
+    grid = _found({}, {})
+    grid["rungs"][0]["cells"] += [dict(c, method="grid", learns=c["cell"] != S.cells(C.resolve({}))[0]["name"])
+                                  for c in grid["rungs"][0]["cells"] if c["method"] == "a"]
+    assert "on Low-v0 (4-D) the fixed grid's 3 of 4 cells; none on Big-v0 (9-D);" in finding(grid)
     assert "the ablation (a screen: one seed per cell) laid" in finding(_found({}, {}, screen=True), link=False)
     assert "the ablation laid" in finding(_found({}, {}), link=False)
 
@@ -327,8 +336,11 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
                                                                  if r.endswith(("| no |", "| **yes** |"))]
     assert f"the actor trace's main effect on the final return (on − off) is Pendulum-v1 {effects_cell(rows, 0)}" \
         in found["finding"]
-    assert found["finding"].endswith(f"A-GSBFN and AE-GSBFN stood up in {sum(found_stood(found, True))} of 2 runs with "
-                                     f"the trace, {sum(found_stood(found, False))} of 2 runs without it.")
+    for m, label in (("a", "A-GSBFN"), ("ae", "AE-GSBFN")):
+        on, off = (found_stood(found, t, m) for t in (True, False))
+        assert f"{label} stood up in {on} of 1 runs with the trace and {off} of 1 runs without it" in found["finding"]
+    assert found["finding"].endswith(f"the actor trace's main effect on the humanoid's greedy return (on − off) is "
+                                     f"{effects_cell(rows, 4)}.")
 
 
 def effects_cell(rows: list[str], i: int) -> str:
@@ -336,8 +348,8 @@ def effects_cell(rows: list[str], i: int) -> str:
     return [r for r in rows if " − " in r][i].split(" | ")[2]
 
 
-def found_stood(found: dict, on: bool) -> list[int]:
-    return [h["stood"] for h in found["humanoid"] if h["actor_trace"] is on]
+def found_stood(found: dict, on: bool, method: str) -> int:
+    return next(h["stood"] for h in found["humanoid"] if h["actor_trace"] is on and h["method"] == method)
 
 
 @pytest.mark.slow  # (the tiny ablation's runs, then its page again from data/ alone)

@@ -292,3 +292,17 @@ def test_gsbfn_at_the_protocol_under_a_control_s_reading_is_a_row_and_a_sentence
     gsbfn.write_text(json.dumps({"methods": {"a": method(1, 10), "ae": method(0, 10)}}))  # GSBFN stands once
     assert protocol_line(s, {"rate": gsbfn})[0].endswith("CMA-ES open loop 2/2.")
     assert protocol_line(s, None) == []
+
+
+def test_every_target_of_the_costs_page_says_what_it_trains_in_words(root):
+    """A target missing from costs.TARGETS would show its bare name as what it trains."""
+    from gsbfn.pipeline.costs import TARGETS
+
+    rows = [r.split(" | ") for r in (root / "paper_report" / "costs.md").read_text().splitlines()
+            if r.startswith("| `snakemake")]
+    assert len(rows) >= 2
+    named = {command for command, _, _ in TARGETS.values()}
+    for row in rows:
+        command, what = row[0].removeprefix("| "), row[1]
+        assert command in named, command
+        assert what == next(w for c, w, _ in TARGETS.values() if c == command)

@@ -20,6 +20,9 @@ TARGETS = {
                           "humanoid_protocol.md"),
     "positive_control": ("`snakemake -j2 positive_control`", "PPO on the humanoid", "positive_control.md"),
     "ladder": ("`snakemake -j2 ladder`", "GSBFN and PPO on Gymnasium tasks", "ladder.md"),
+    "ablation": ("`snakemake -j2 ablation`", "beyond the paper, the actor trace × horizon × learner on the ladder's "
+                                             "chosen cells and on the humanoid (with the ladder's runs it starts "
+                                             "from)", "ablation.md"),
 }
 
 

@@ -264,9 +264,18 @@ def summarize(cfg: dict, gathered: dict, ladder: dict) -> dict:
             v = cells[t["name"]]
             out["humanoid"].append({"method": m, "actor_trace": t["on"], "stood": sum(v["success"]),
                                     "runs": len(v["success"])})
+    out["humanoid_effects"] = [{"factor": e["factor"], "contrast": e["contrast"], "pairs": e["pairs"],
+                                "effect": asdict(e["effect"])}
+                               for e in humanoid_effects(cfg, gathered["humanoid"], len(gathered["rungs"]))]
     out["reading"] = cfg["ablation"]["humanoid"]["reading"] if gathered["humanoid"] else None
     out["finding"] = finding(out)
     return out
+
+
+def _named(method: str) -> str:
+    """A learner as a sentence names it: `A-GSBFN`, but `the fixed grid`."""
+    label = METHOD_LABEL[method]
+    return label if label[0].isupper() else f"the {label}"
 
 
 def _learning_cells(rung: dict) -> str:
@@ -275,19 +284,19 @@ def _learning_cells(rung: dict) -> str:
     for m in dict.fromkeys(c["method"] for c in rung["cells"]):
         mine = [c for c in rung["cells"] if c["method"] == m]
         yes = [c for c in mine if c["learns"]]
+        whose = f"{_named(m)}'s"
         if len(yes) == 1:
             c = yes[0]
-            said.append(f"{METHOD_LABEL[m]}'s trace {'on' if c['actor_trace'] else 'off'} at γ {c['gamma']:g}, "
-                        f"λ {c['lambda']:g}")
+            said.append(f"{whose} trace {'on' if c['actor_trace'] else 'off'} at γ {c['gamma']:g}, λ {c['lambda']:g}")
         elif yes:
-            said.append(f"{METHOD_LABEL[m]}'s {len(yes)} of {len(mine)} cells")
+            said.append(f"{whose} {len(yes)} of {len(mine)} cells")
     return ", ".join(said)
 
 
 def finding(summary: dict, link: bool = True) -> str:
     """The ablation's answer in one sentence (a table cell, so no line break and no `|`): where cells
     learn by the ladder's test, each factor's main effect on each rung, and the humanoid's stand-ups
-    per level of the trace. link: name the page (the other pages' sentence), or not (its own)."""
+    per learner and level of the trace with the trace's effect on its greedy return. link: name the page (the other pages' sentence), or not (its own)."""
     rungs = summary["rungs"]
     said = []
     if rungs:
@@ -302,15 +311,16 @@ def finding(summary: dict, link: bool = True) -> str:
         contrast = next(e["contrast"] for r in rungs for e in r["effects"] if e["factor"] == f)
         said.append(f"the {f}'s main effect on the final return ({contrast}) is {', '.join(parts)}")
     if summary["humanoid"]:
-        by_level = {}
-        for h in summary["humanoid"]:
-            k, n = by_level.get(h["actor_trace"], (0, 0))
-            by_level[h["actor_trace"]] = (k + h["stood"], n + h["runs"])
-        methods = " and ".join(dict.fromkeys(METHOD_LABEL[h["method"]] for h in summary["humanoid"]))
-        levels = ", ".join(f"{k} of {n} runs {'with the trace' if on else 'without it'}" for on, (k, n) in
-                           sorted(by_level.items(), reverse=True))
-        said.append(f"on the humanoid (reading `{summary['reading']}`, the paper's protocol) {methods} stood up in "
-                    f"{levels}")
+        per_method = []
+        for m in dict.fromkeys(h["method"] for h in summary["humanoid"]):
+            levels = sorted((h for h in summary["humanoid"] if h["method"] == m), key=lambda h: not h["actor_trace"])
+            per_method.append(f"{_named(m)} stood up in " + " and ".join(
+                f"{h['stood']} of {h['runs']} runs {'with the trace' if h['actor_trace'] else 'without it'}"
+                for h in levels))
+        effects = [f"the actor trace's main effect on the humanoid's greedy return ({e['contrast']}) is "
+                   f"{_est(Estimate(**e['effect']))}" for e in summary["humanoid_effects"]]
+        said.append(f"on the humanoid (reading `{summary['reading']}`, the paper's protocol) "
+                    + ", ".join(per_method) + "".join(f"; {e}" for e in effects))
     screen = "a screen: one seed per cell" if summary["screen"] else ""
     where = ", ".join(w for w in ("[ablation.md](ablation.md)" if link else "", screen) if w)
     return (f"Beyond the paper, the ablation{f' ({where})' if where else ''} laid an actor eligibility trace and "
