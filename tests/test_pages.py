@@ -301,8 +301,8 @@ def test_every_target_of_the_costs_page_says_what_it_trains_in_words(root):
     rows = [r.split(" | ") for r in (root / "paper_report" / "costs.md").read_text().splitlines()
             if r.startswith("| `snakemake")]
     assert len(rows) >= 2
-    named = {command for command, _, _ in TARGETS.values()}
+    said = {command: what for command, what, _ in TARGETS.values()}
     for row in rows:
-        command, what = row[0].removeprefix("| "), row[1]
-        assert command in named, command
-        assert what == next(w for c, w, _ in TARGETS.values() if c == command)
+        command = row[0].removeprefix("| ")
+        assert command in said, command
+        assert row[1] == said[command]

@@ -143,8 +143,9 @@ def rung_table(cfg: dict, rung: dict, ladder_rung: dict, margin: float) -> list[
 
 
 def effects_table(effects: list[dict], what: str = "final return") -> list[str]:
+    """effects: as summarize() stores them (each interval a dict of an Estimate)."""
     L = [f"| factor | contrast | mean difference of {what} | paired runs |", "|---" * 4 + "|"]
-    L += [f"| {e['factor']} | {e['contrast']} | {_est(e['effect'])} | {e['pairs']} |" for e in effects]
+    L += [f"| {e['factor']} | {e['contrast']} | {_est(Estimate(**e['effect']))} | {e['pairs']} |" for e in effects]
     return L
 
 
@@ -200,7 +201,7 @@ def plot(cfg: dict, gathered: dict, out_png: Path) -> None:
 
 
 def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str, found: dict) -> str:
-    """The page; found: summarize()'s, whose sentence it opens with."""
+    """The page; found: summarize()'s, whose sentence it opens with and whose effects it tables."""
     by_env = {r["env"]: r for r in ladder["rungs"]}
     margin = ladder["learns"]["margin"]
     screen = cfg["ablation"]["screen"]
@@ -222,19 +223,19 @@ def ablation_markdown(cfg: dict, gathered: dict, ladder: dict, figure_rel: str, 
           f"above {margin:g} × the way to the reference). A main effect is the mean over paired runs (the same seed, "
           "the other factors equal) of one level's final return minus the other's, with its 95 % bootstrap "
           "interval.", "", f"![Final return per cell and learner]({figure_rel})", ""]
-    for rung in gathered["rungs"]:
+    for rung, said in zip(gathered["rungs"], found["rungs"]):
         lr = by_env[rung["env"]]
         seeds = sorted({s for cs in rung["methods"].values() for v in cs.values() for s in v["seeds"]})
         which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}"
         L += [f"## {rung['env']} ({rung['dim']}-D, {rung['budget']:,} env steps, {which})", "",
-              *rung_table(cfg, rung, lr, margin), "", "Main effects:", "", *effects_table(main_effects(cfg, rung)), ""]
+              *rung_table(cfg, rung, lr, margin), "", "Main effects:", "", *effects_table(said["effects"]), ""]
     if gathered["humanoid"]:
         h = cfg["ablation"]["humanoid"]
         L += [f"## The humanoid (reading `{h['reading']}`, the paper's protocol)", "",
               "The reading's own γ and λ (a horizon of the rungs' kind would change the reading); a stand-up is the "
               "main report's success test; the greedy return is the noise-free rollout's after training.", "",
               *humanoid_table(gathered["humanoid"], seed=len(gathered["rungs"])), "", "Main effect:", "",
-              *effects_table(humanoid_effects(cfg, gathered["humanoid"], len(gathered["rungs"])), "greedy return"), ""]
+              *effects_table(found["humanoid_effects"], "greedy return"), ""]
     return "\n".join(L)
 
 
@@ -296,7 +297,8 @@ def _learning_cells(rung: dict) -> str:
 def finding(summary: dict, link: bool = True) -> str:
     """The ablation's answer in one sentence (a table cell, so no line break and no `|`): where cells
     learn by the ladder's test, each factor's main effect on each rung, and the humanoid's stand-ups
-    per learner and level of the trace with the trace's effect on its greedy return. link: name the page (the other pages' sentence), or not (its own)."""
+    per learner and level of the trace with the trace's effect on its greedy return. link: name the
+    page (the other pages' sentence), or not (its own)."""
     rungs = summary["rungs"]
     said = []
     if rungs:
