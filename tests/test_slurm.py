@@ -1,7 +1,8 @@
 """The SLURM profile on a real one-node SLURM cluster (profiles/slurm/local-cluster.sh): the small
 configuration through `--profile profiles/slurm` gives the local executor's figures and, but for
 its timing columns, its report; every job fits the runtime and memory it asked for; a job killed at
-its time limit (TIMEOUT) resumes from its checkpoint to the bytes of an uninterrupted run.
+its time limit (TIMEOUT) resumes from its checkpoint to the bytes of an uninterrupted run; the
+script's `start` brings up a cluster whose daemons were killed, even while they die.
 
 Needs root and Debian's slurm-wlm, slurmdbd, mariadb-server and munge (.ci/run installs them);
 without them every test here is skipped, with the reason.
@@ -223,3 +224,50 @@ def test_a_cluster_started_after_a_crash_runs_none_of_the_old_jobs(root, cluster
                           env=cluster, capture_output=True, text=True, check=True).stdout
     states = dict(line.split("|") for line in acct.splitlines())  # (the waiting one had not reached accounting)
     assert running in states and not {s.split()[0] for s in states.values()} & {"RUNNING", "PENDING", "REQUEUED"}, acct
+
+
+def _start(root, cluster, **popen):
+    return subprocess.Popen(["bash", str(root / "profiles" / "slurm" / "local-cluster.sh"), "start"],
+                            env={**cluster, "GSBFN_SLURM_DIR": STATE}, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **popen)
+
+
+def _node_state(cluster) -> str:
+    return subprocess.run(["sinfo", "-h", "-N", "-o", "%T"], env=cluster, capture_output=True, text=True).stdout.strip()
+
+
+def test_start_brings_up_a_controller_and_node_that_die_after_it_looked(root, cluster):
+    """A crashed machine's daemons may still be dying when `start` first looks (alive to it, answering
+    nobody): here they are stopped (SIGSTOP) when it starts and killed 3 s later, and it starts both
+    anew once they are gone, where it used to wait for them until it gave up."""
+    pids = [int(open(f"{STATE}/run/{d}.pid").read()) for d in ("slurmctld", "slurmd")]
+    for pid in pids:
+        os.kill(pid, signal.SIGSTOP)
+    up = _start(root, cluster)
+    time.sleep(3)
+    for pid in pids:
+        os.kill(pid, signal.SIGKILL)
+    _, err = up.communicate(timeout=600)
+    assert up.returncode == 0, err[-2000:]
+    assert _node_state(cluster) == "idle"
+    assert all(int(open(f"{STATE}/run/{d}.pid").read()) not in pids for d in ("slurmctld", "slurmd"))
+
+
+def test_start_brings_up_a_node_whose_pid_file_names_another_process(root, cluster):
+    """The node's daemon killed and its freed pid taken by another process (pids wrap): `start` does
+    not count that process as the node, and leaves it alone."""
+    pid_file = f"{STATE}/run/slurmd.pid"
+    os.kill(int(open(pid_file).read()), signal.SIGKILL)
+    other = subprocess.Popen(["sleep", "300"])
+    try:
+        open(pid_file, "w").write(f"{other.pid}\n")
+        up = _start(root, cluster)
+        _, err = up.communicate(timeout=600)
+        assert up.returncode == 0, err[-2000:]
+        # (the controller still counts the killed node idle, for SlurmdTimeout: a job must run on it)
+        job = subprocess.run(["srun", "-t", "1", "echo", "ran"], env=cluster, capture_output=True, text=True,
+                             timeout=120)
+        assert job.stdout.strip() == "ran", job.stderr
+        assert other.poll() is None and int(open(pid_file).read()) != other.pid
+    finally:
+        other.kill()

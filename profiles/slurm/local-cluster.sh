@@ -12,7 +12,8 @@
 # there), and `start` refuses to replace another cluster's. Every daemon listens on 127.0.0.1 only (MariaDB with --bind-address, SLURM's daemons through
 # their NodeAddr/DbdAddr and CommunicationParameters). `start` is idempotent (a running daemon is kept;
 # a controller started anew forgets the jobs of a cluster that was killed rather than stopped),
-# and stops with the daemon's log when one does not come up within $GSBFN_SLURM_WAIT seconds (30).
+# and stops with the daemon's log and the daemons' processes when one does not come up within
+# $GSBFN_SLURM_WAIT seconds (30).
 set -euo pipefail
 
 DIR=${GSBFN_SLURM_DIR:-/tmp/gsbfn-slurm}
@@ -32,13 +33,45 @@ wait_for() {  # wait_for WHAT LOGFILE COMMAND...: until COMMAND succeeds, or die
     done
     echo "local-cluster: $what did not come up within ${WAIT}s; the end of $log:" >&2
     tail -n 20 "$log" >&2 2>/dev/null || true
+    echo "local-cluster: the daemons' processes:" >&2
+    ps -o pid,ppid,stat,lstart,comm -C munged,mariadbd,slurmdbd,slurmctld,slurmd,slurmstepd >&2 || true
     exit 1
 }
 
-running() {  # the daemon of this pid file is alive (a killed one left unreaped, a zombie, is not)
-    local state
-    [ -f "$RUN/$1.pid" ] && state=$(awk '{print $3}' "/proc/$(cat "$RUN/$1.pid")/stat" 2>/dev/null) \
-        && [ -n "$state" ] && [ "$state" != Z ]
+running() {  # the daemon of this pid file is alive: a process of its name (not another that took its
+    # freed pid: pids wrap, at 32768 by default) that is not a zombie (killed, not yet reaped)
+    local pid state
+    [ -f "$RUN/$1.pid" ] && pid=$(cat "$RUN/$1.pid") && [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = "$1" ] \
+        && state=$(awk '{print $3}' "/proc/$pid/stat" 2>/dev/null) && [ -n "$state" ] && [ "$state" != Z ]
+}
+
+# The controller and the node: each started if it is not running, then asked whether it answers.
+# A wait polls these, so that a daemon counted alive when `start` first looked but dying (killed a
+# moment before, as a crashed machine's are) is started once it is gone instead of waited for; each
+# is started once per `start` at most (its pid file appears only after it has daemonized).
+STARTED=" "
+start_once() {  # start_once NAME COMMAND...: COMMAND starts daemon NAME unless it runs or was started
+    local name=$1
+    shift
+    running "$name" || [[ $STARTED == *" $name "* ]] || { STARTED+="$name "; "$@"; }
+}
+
+fresh_slurmd() {
+    rm -rf "${DIR:?}/spool/d" && mkdir -p "$DIR/spool/d"  # (no job state of a killed node to recover)
+    slurmd -f "$ETC/slurm.conf" -N localhost 2>>"$LOG/slurmd.log"
+}
+
+controller_up() {
+    # A controller that is not running starts empty (-c): the jobs of a cluster that was killed
+    # rather than stopped (its machine stopped, say) are dropped, not resumed beside the new ones
+    # (accounting ends those it had as running).
+    start_once slurmctld slurmctld -c -f "$ETC/slurm.conf" 2>>"$LOG/slurmctld.log"
+    scontrol ping
+}
+
+node_up() {
+    start_once slurmd fresh_slurmd
+    sinfo -h -N -o %T | grep -qE "^(idle|mixed|allocated)"
 }
 
 install() {
@@ -150,16 +183,8 @@ start() {
         sacctmgr -i add account "$ACCOUNT" Cluster="$CLUSTER" Description="local tests" Organization=local >/dev/null
     sacctmgr -i -n show assoc format=account,user | grep -qE "^ *$ACCOUNT +root *$" || \
         sacctmgr -i add user root Account="$ACCOUNT" >/dev/null
-    # A controller that is not running starts empty (-c): the jobs of a cluster that was killed
-    # rather than stopped (its machine stopped, say) are dropped, not resumed beside the new ones
-    # (accounting ends those it had as running).
-    running slurmctld || slurmctld -c -f "$ETC/slurm.conf" 2>>"$LOG/slurmctld.log"
-    wait_for slurmctld "$LOG/slurmctld.log" scontrol ping
-    if ! running slurmd; then
-        rm -rf "${DIR:?}/spool/d" && mkdir -p "$DIR/spool/d"  # (no job state of a killed node to recover)
-        slurmd -f "$ETC/slurm.conf" -N localhost 2>>"$LOG/slurmd.log"
-    fi
-    wait_for "the node" "$LOG/slurmd.log" sh -c 'sinfo -h -N -o %T | grep -qE "^(idle|mixed|allocated)"'
+    wait_for slurmctld "$LOG/slurmctld.log" controller_up
+    wait_for "the node" "$LOG/slurmd.log" node_up
     echo "local-cluster: up (state in $DIR); export SLURM_CONF=$ETC/slurm.conf"
 }
 
