@@ -108,26 +108,26 @@ def test_the_finding_says_where_cells_learn_the_effects_and_the_stand_ups():
     from gsbfn.pipeline.ablation.report import finding
 
     none = finding(_found({}, {}))
-    assert "no cell learns on Low-v0 (4-D), Big-v0 (9-D);" in none
-    assert ("the actor trace's main effect on the final return (on − off) is Low-v0 12.5 [1.25, 30.0], "
-            "Big-v0 12.5 [1.25, 30.0];") in none
-    assert "the horizon's main effect on the final return (γ 0.99, λ 0.9 − γ 0.9, λ 0.6) is Low-v0 -4.00 [-9.00, 2.00]" in none
+    assert "Cells that learn by the ladder's test: Low-v0 (4-D), none; Big-v0 (9-D), none." in none
+    assert ("The actor trace's main effect on the final return (on − off, mean [95 % interval]): Low-v0 12.5 "
+            "[1.25, 30.0], Big-v0 12.5 [1.25, 30.0].") in none
+    assert "The horizon's main effect on the final return (γ 0.99, λ 0.9 − γ 0.9, λ 0.6): Low-v0 -4.00 [-9.00, 2.00]" in none
     assert "learner" not in none  # (the allocation is said by which learners' cells learn)
-    assert none.endswith("on the humanoid (reading `rate-gl-s-dmax`, the paper's protocol) A-GSBFN stood up in 0 of "
-                         "10 runs with the trace and 0 of 10 runs without it, AE-GSBFN stood up in 0 of 10 runs with the "
-                         "trace and 0 of 10 runs without it; the actor trace's main effect on the humanoid's greedy "
-                         "return (on − off) is 55.5 [38.2, 74.5].")
+    assert none.endswith("On the humanoid (reading `rate-gl-s-dmax`, the paper's protocol), A-GSBFN stood up in 0 of "
+                         "10 runs with the trace and in 0 of 10 runs without it; AE-GSBFN stood up in 0 of 10 runs with "
+                         "the trace and in 0 of 10 runs without it; the actor trace's main effect on its greedy return "
+                         "(on − off) is 55.5 [38.2, 74.5].")
     assert "|" not in none and "\n" not in none and "a screen" not in none
     some = finding(_found({("Low-v0", "a"): (3,), ("Low-v0", "ae"): (1, 3)}, {("ae", True): 2}, screen=True))
-    assert ("cells that learn by the ladder's test: on Low-v0 (4-D) A-GSBFN's trace on at γ 0.99, λ 0.9, "
-            "AE-GSBFN's 2 of 4 cells; none on Big-v0 (9-D);") in some
-    assert "A-GSBFN stood up in 0 of 10 runs with the trace and 0 of 10 runs without it, AE-GSBFN stood up in 2 of " \
-           "10 runs with the trace and 0 of 10 runs without it;" in some
+    assert ("Cells that learn by the ladder's test: Low-v0 (4-D), A-GSBFN with the trace at γ 0.99, λ 0.9 and "
+            "AE-GSBFN in 2 of its 4 cells; Big-v0 (9-D), none.") in some
+    assert "A-GSBFN stood up in 0 of 10 runs with the trace and in 0 of 10 runs without it; AE-GSBFN stood up in 2 " \
+           "of 10 runs with the trace and in 0 of 10 runs without it;" in some
     assert "([ablation.md](ablation.md), a screen: one seed per cell)" in some
     grid = _found({}, {})
     grid["rungs"][0]["cells"] += [dict(c, method="grid", learns=c["cell"] != S.cells(C.resolve({}))[0]["name"])
                                   for c in grid["rungs"][0]["cells"] if c["method"] == "a"]
-    assert "on Low-v0 (4-D) the fixed grid's 3 of 4 cells; none on Big-v0 (9-D);" in finding(grid)
+    assert "Low-v0 (4-D), the fixed grid in 3 of its 4 cells; Big-v0 (9-D), none." in finding(grid)
     assert "the ablation (a screen: one seed per cell) laid" in finding(_found({}, {}, screen=True), link=False)
     assert "the ablation laid" in finding(_found({}, {}), link=False)
 
@@ -334,12 +334,12 @@ def test_a_tiny_ablation_writes_its_page_from_its_packed_runs(tiny):
     assert f"**In short.** {found['finding'].replace(' ([ablation.md](ablation.md))', '')}\n" in md
     assert [c["learns"] for c in found["rungs"][0]["cells"]] == [r.endswith("| **yes** |") for r in rows
                                                                  if r.endswith(("| no |", "| **yes** |"))]
-    assert f"the actor trace's main effect on the final return (on − off) is Pendulum-v1 {effects_cell(rows, 0)}" \
-        in found["finding"]
+    assert f"The actor trace's main effect on the final return (on − off, mean [95 % interval]): Pendulum-v1 " \
+           f"{effects_cell(rows, 0)}" in found["finding"]
     for m, label in (("a", "A-GSBFN"), ("ae", "AE-GSBFN")):
         on, off = (found_stood(found, t, m) for t in (True, False))
-        assert f"{label} stood up in {on} of 1 runs with the trace and {off} of 1 runs without it" in found["finding"]
-    assert found["finding"].endswith(f"the actor trace's main effect on the humanoid's greedy return (on − off) is "
+        assert f"{label} stood up in {on} of 1 runs with the trace and in {off} of 1 runs without it" in found["finding"]
+    assert found["finding"].endswith(f"the actor trace's main effect on its greedy return (on − off) is "
                                      f"{effects_cell(rows, 4)}.")
 
 

@@ -279,54 +279,57 @@ def _named(method: str) -> str:
     return label if label[0].isupper() else f"the {label}"
 
 
+def _and(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
 def _learning_cells(rung: dict) -> str:
-    """A rung's cells that learn, per learner: `A-GSBFN's trace on at γ 0.99, λ 0.9`, or `the fixed grid's 3 of 4`."""
+    """A rung's cells that learn, per learner (`A-GSBFN with the trace at γ 0.99, λ 0.9 and the fixed
+    grid in 3 of its 4 cells`), or `none`."""
     said = []
     for m in dict.fromkeys(c["method"] for c in rung["cells"]):
         mine = [c for c in rung["cells"] if c["method"] == m]
         yes = [c for c in mine if c["learns"]]
-        whose = f"{_named(m)}'s"
         if len(yes) == 1:
             c = yes[0]
-            said.append(f"{whose} trace {'on' if c['actor_trace'] else 'off'} at γ {c['gamma']:g}, λ {c['lambda']:g}")
+            said.append(f"{_named(m)} {'with' if c['actor_trace'] else 'without'} the trace at γ {c['gamma']:g}, "
+                        f"λ {c['lambda']:g}")
         elif yes:
-            said.append(f"{whose} {len(yes)} of {len(mine)} cells")
-    return ", ".join(said)
+            said.append(f"{_named(m)} in {len(yes)} of its {len(mine)} cells")
+    return _and(said) if said else "none"
 
 
 def finding(summary: dict, link: bool = True) -> str:
-    """The ablation's answer in one sentence (a table cell, so no line break and no `|`): where cells
-    learn by the ladder's test, each factor's main effect on each rung, and the humanoid's stand-ups
-    per learner and level of the trace with the trace's effect on its greedy return. link: name the
-    page (the other pages' sentence), or not (its own)."""
+    """The ablation's answer in a few sentences (a table cell, so no line break and no `|`): where
+    cells learn by the ladder's test, each factor's main effect on each rung, and the humanoid's
+    stand-ups per learner and level of the trace with the trace's effect on its greedy return.
+    link: name the page (the other pages' sentence), or not (its own)."""
     rungs = summary["rungs"]
-    said = []
+    screen = "a screen: one seed per cell" if summary["screen"] else ""
+    where = ", ".join(w for w in ("[ablation.md](ablation.md)" if link else "", screen) if w)
+    said = [f"Beyond the paper, the ablation{f' ({where})' if where else ''} laid an actor eligibility trace and "
+            f"a longer horizon over each rung's chosen cell."]
     if rungs:
-        learned = [(r, _learning_cells(r)) for r in rungs]
-        yes = [f"on {r['env']} ({r['dim']}-D) {w}" for r, w in learned if w]
-        no = [f"{r['env']} ({r['dim']}-D)" for r, w in learned if not w]
-        said.append(("cells that learn by the ladder's test: " + "; ".join(yes) if yes else "no cell learns")
-                    + (f"{'; none' if yes else ''} on {', '.join(no)}" if no else ""))
+        said.append("Cells that learn by the ladder's test: "
+                    + "; ".join(f"{r['env']} ({r['dim']}-D), {_learning_cells(r)}" for r in rungs) + ".")
     factors = list(dict.fromkeys(e["factor"] for r in rungs for e in r["effects"] if e["factor"] != "learner"))
-    for f in factors:
+    for i, f in enumerate(factors):
         parts = [f"{r['env']} {_est(Estimate(**e['effect']))}" for r in rungs for e in r["effects"] if e["factor"] == f]
         contrast = next(e["contrast"] for r in rungs for e in r["effects"] if e["factor"] == f)
-        said.append(f"the {f}'s main effect on the final return ({contrast}) is {', '.join(parts)}")
+        said.append(f"The {f}'s main effect on the final return ({contrast}{', mean [95 % interval]' if i == 0 else ''}): "
+                    f"{', '.join(parts)}.")
     if summary["humanoid"]:
         per_method = []
         for m in dict.fromkeys(h["method"] for h in summary["humanoid"]):
             levels = sorted((h for h in summary["humanoid"] if h["method"] == m), key=lambda h: not h["actor_trace"])
-            per_method.append(f"{_named(m)} stood up in " + " and ".join(
+            per_method.append(f"{_named(m)} stood up in " + " and in ".join(
                 f"{h['stood']} of {h['runs']} runs {'with the trace' if h['actor_trace'] else 'without it'}"
                 for h in levels))
-        effects = [f"the actor trace's main effect on the humanoid's greedy return ({e['contrast']}) is "
+        effects = [f"the actor trace's main effect on its greedy return ({e['contrast']}) is "
                    f"{_est(Estimate(**e['effect']))}" for e in summary["humanoid_effects"]]
-        said.append(f"on the humanoid (reading `{summary['reading']}`, the paper's protocol) "
-                    + ", ".join(per_method) + "".join(f"; {e}" for e in effects))
-    screen = "a screen: one seed per cell" if summary["screen"] else ""
-    where = ", ".join(w for w in ("[ablation.md](ablation.md)" if link else "", screen) if w)
-    return (f"Beyond the paper, the ablation{f' ({where})' if where else ''} laid an actor eligibility trace and "
-            f"a longer horizon over each rung's chosen cell: " + "; ".join(said) + ".")
+        said.append(f"On the humanoid (reading `{summary['reading']}`, the paper's protocol), "
+                    + "; ".join(per_method + effects) + ".")
+    return " ".join(said)
 
 
 def write_report(cfg: dict, ladder_summary: Path, root: Path, out_md: Path, out_png: Path, notice: str = "",
