@@ -306,10 +306,11 @@ def notice_for(*kinds):
 
 def notice_kinds(name):
     return [] if name == "none" else name.split("+")
-# The package's sources, hashed: a param of the current code's fingerprints, so that an edit recomputes
-# them, and a checkout at another path (other file paths, the same bytes) does not.
 
 
+# The package's sources, hashed: a param of the current code's fingerprints (and of a page that reads
+# no notice), so that an edit recomputes them, and a checkout at another path (other file paths, the
+# same bytes) does not.
 def sources_sha256():
     h = hashlib.sha256()
     for p in sorted(Path(SRC, "gsbfn").rglob("*")):

@@ -50,12 +50,14 @@ rule report:
 
 
 rule costs:
-    # What each target's committed runs cost (their run.json): the README and docs/ link here.
+    # What each target's committed runs cost (their run.json): the README and docs/ link here. It
+    # reads no notice, so the sources' hash is a param: an edit of the code that writes it rebuilds it.
     input:
         [p for _, groups in get_cost_targets() for g in groups for p in data_items(g)],
     output:
         f"{REPORT}/costs.md",
     params:
+        sources=SOURCES_SHA256,
         targets=" ".join(f"--target {name} {' '.join(groups)}" for name, groups in get_cost_targets()),
     log:
         f"{RESULTS}/logs/costs.log",

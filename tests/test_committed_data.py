@@ -118,7 +118,9 @@ def test_the_example_recordings_replay(root):
 
 
 def _planned_jobs(log: str) -> dict[str, int]:
-    """Snakemake's job stats (the rule and its count) from a dry run's output."""
+    """Snakemake's job stats (the rule and its count) from a dry run's output; none when it plans none."""
+    if "Nothing to be done" in log:
+        return {}
     stats = log[log.index("Job stats"):]
     return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)$", stats, flags=re.M) if m[1] != "total"}
 
@@ -153,3 +155,21 @@ def test_writing_the_manifest_trains_none_of_the_runs_a_partly_filled_group_lack
     jobs = _planned_jobs(proc.stdout + proc.stderr)
     assert "ablation_humanoid_train" not in jobs and "ablation_train" not in jobs, jobs
     assert jobs.get("train") == 1 and jobs.get("data_manifest") == 1, jobs
+
+
+@pytest.mark.slow  # three workflow runs on a copy of data/: most of a minute
+def test_an_edit_of_the_code_replans_the_costs_page(root, tmp_path):
+    """The pages that open with the stale-data notice are rebuilt when the code changes, through
+    it; costs.md has none, so its rule takes the sources' hash: an edit of the code that writes it
+    plans it again, where it used to stay as the old code wrote it."""
+    copy = tmp_path / "clone"
+    _copy(root, _tracked(root), copy)
+    made = snakemake(copy, copy, "-j1", "--forcerun", "costs", "--", "paper_report/costs.md", timeout=300)
+    assert made.returncode == 0, (made.stdout + made.stderr)[-3000:]
+    assert (copy / "paper_report" / "costs.md").read_bytes() == (root / "paper_report" / "costs.md").read_bytes()
+    again = snakemake(copy, copy, "-n", "paper_report/costs.md", timeout=300)
+    assert "costs" not in _planned_jobs(again.stdout + again.stderr), again.stdout[-3000:]
+    with open(copy / "src" / "gsbfn" / "pipeline" / "costs.py", "a") as f:
+        f.write("# an edit\n")
+    edited = snakemake(copy, copy, "-n", "paper_report/costs.md", timeout=300)
+    assert _planned_jobs(edited.stdout + edited.stderr).get("costs") == 1, edited.stdout[-3000:]
