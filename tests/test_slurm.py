@@ -195,6 +195,13 @@ def test_no_daemon_listens_beyond_the_loopback_address(cluster):
         assert local.startswith("127.0.0.1:"), line
 
 
+def _start(root, cluster) -> subprocess.Popen:
+    """`local-cluster.sh start` on the tests' cluster, under way (communicate() for its end)."""
+    return subprocess.Popen(["bash", str(root / "profiles" / "slurm" / "local-cluster.sh"), "start"],
+                            env={**cluster, "GSBFN_SLURM_DIR": STATE}, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
 def test_a_cluster_started_after_a_crash_runs_none_of_the_old_jobs(root, cluster, tmp_path):
     """Daemons killed with a job running and one waiting (a machine that stops mid-run): `start`
     brings up a cluster that neither resumes nor requeues them, and accounting shows them closed."""
@@ -216,20 +223,14 @@ def test_a_cluster_started_after_a_crash_runs_none_of_the_old_jobs(root, cluster
         os.kill(int(open(f"{STATE}/run/{daemon}.pid").read()), signal.SIGKILL)
     subprocess.run(["pkill", "-9", "-x", "slurmstepd"])
     subprocess.run(["pkill", "-9", "-f", "^sleep 120$"])
-    up = subprocess.run(["bash", str(root / "profiles" / "slurm" / "local-cluster.sh"), "start"],
-                        env={**cluster, "GSBFN_SLURM_DIR": STATE}, capture_output=True, text=True, timeout=600)
-    assert up.returncode == 0, up.stderr[:300] + "\n...\n" + up.stderr[-1000:]
+    up = _start(root, cluster)
+    _, err = up.communicate(timeout=600)
+    assert up.returncode == 0, err[:300] + "\n...\n" + err[-1000:]
     assert queue().strip() == "", queue()
     acct = subprocess.run(["sacct", "-P", "-n", "-X", "-j", f"{running},{waiting}", "-o", "JobID,State"],
                           env=cluster, capture_output=True, text=True, check=True).stdout
     states = dict(line.split("|") for line in acct.splitlines())  # (the waiting one had not reached accounting)
     assert running in states and not {s.split()[0] for s in states.values()} & {"RUNNING", "PENDING", "REQUEUED"}, acct
-
-
-def _start(root, cluster, **popen):
-    return subprocess.Popen(["bash", str(root / "profiles" / "slurm" / "local-cluster.sh"), "start"],
-                            env={**cluster, "GSBFN_SLURM_DIR": STATE}, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **popen)
 
 
 def _node_state(cluster) -> str:
